@@ -1,0 +1,53 @@
+# transcend_lab: every target sets itself up; only Python 3.11+ is needed.
+PYTHON ?= python3
+VENV   := .venv
+BIN    := $(VENV)/bin
+STAMP  := $(VENV)/.installed
+
+.PHONY: setup test reproduce smoke lab bench bench-quick lint data clean
+
+setup: $(STAMP)
+
+$(STAMP): pyproject.toml
+	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
+	$(BIN)/python -m pip install --quiet --upgrade pip
+	$(BIN)/python -m pip install --quiet -e ".[notebooks,dev]"
+	$(BIN)/python -m ipykernel install --sys-prefix --name python3 >/dev/null
+	touch $(STAMP)
+
+## Every test: unit tests, doctests in the package, and each notebook in smoke mode.
+test: setup
+	$(BIN)/python -m pytest -q
+
+## Run all notebooks in full and write reports/ (executed notebook, HTML, PNG, metrics.json).
+reproduce: setup
+	$(BIN)/transcend-lab reproduce
+
+smoke: setup
+	$(BIN)/transcend-lab reproduce --smoke
+
+## Open the notebooks in JupyterLab for teaching.
+lab: setup
+	$(BIN)/jupyter lab notebooks/
+
+$(VENV)/.bench-installed: $(STAMP)
+	$(BIN)/python -m pip install --quiet -e ".[notebooks,dev,bench]"
+	touch $@
+
+bench: $(VENV)/.bench-installed
+	$(BIN)/python -m bench
+
+bench-quick: $(VENV)/.bench-installed
+	$(BIN)/python -m bench --quick
+
+lint: setup
+	$(BIN)/python -m ruff check transcend_lab tests bench
+
+## Regenerate the recordings shipped in data/.
+data: setup
+	$(BIN)/transcend-lab simulate nominal -o data/nominal.csv
+	$(BIN)/transcend-lab simulate large_leak -o data/large_leak.csv
+	$(BIN)/transcend-lab simulate small_leak -o data/small_leak.csv
+
+clean:
+	rm -rf $(VENV) reports/*/ reports/index.html .pytest_cache

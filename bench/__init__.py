@@ -1,0 +1,1 @@
+"""Benchmarks of transcend_lab, run by ``make bench`` (``python -m bench``)."""
