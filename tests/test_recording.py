@@ -1,0 +1,128 @@
+"""Recording files: validation of every bad input of DESIGN.md section 5, round trip."""
+
+from __future__ import annotations
+
+import json
+import warnings
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from transcend_lab.recording import Recording, read_csv
+
+HEADER = "time,T1,T2,P1,P2"
+
+
+def _rows(n=10, dt=0.5):
+    return [f"{i * dt!r},88.9,89.1,181.5,182.5" for i in range(n)]
+
+
+def _write(tmp_path: Path, lines, meta=None, name="rec"):
+    path = tmp_path / f"{name}.csv"
+    path.write_text("\n".join(lines) + "\n")
+    if meta is not None:
+        path.with_suffix(".json").write_text(json.dumps(meta))
+    return path
+
+
+META = {"sample_time": 0.5, "units": {"T1": "degC", "T2": "degC", "P1": "kPa", "P2": "kPa"},
+        "nominal_window": [0.0, 2.0], "fault": None}
+
+
+def test_good_file(tmp_path):
+    path = _write(tmp_path, [HEADER, *_rows()], META)
+    before = path.read_bytes()
+    rec = read_csv(path)
+    assert rec.sample_time == 0.5 and rec.signals == ["T1", "T2", "P1", "P2"]
+    assert rec.nominal_window == (0.0, 2.0) and rec.fault is None
+    assert rec.duration == 4.5 and len(rec) == 10
+    assert rec.frame["P2"].dtype == np.float64
+    assert path.read_bytes() == before  # never modified
+    assert Recording.read_csv(path).meta == rec.meta
+
+
+def _bad(i_row, col, value):
+    rows = _rows()
+    cells = rows[i_row].split(",")
+    cells[HEADER.split(",").index(col)] = value
+    rows[i_row] = ",".join(cells)
+    return [HEADER, *rows]
+
+
+@pytest.mark.parametrize("lines, meta, col, row", [
+    (_bad(3, "P1", "nan"), META, "P1", 3),                                # NaN
+    (_bad(4, "T2", ""), META, "T2", 4),                                   # empty cell
+    (_bad(6, "P2", "abc"), META, "P2", 6),                                # text
+    (_bad(5, "time", "1.0"), META, "time", 5),                            # not monotonic
+    (_bad(7, "time", "3.6"), META, "time", 7),                            # non-uniform
+])
+def test_bad_values_name_file_column_row(tmp_path, lines, meta, col, row):
+    path = _write(tmp_path, lines, meta)
+    with pytest.raises(ValueError) as err:
+        read_csv(path)
+    msg = str(err.value)
+    assert str(path) in msg and f"column {col!r}" in msg and f"row {row} " in msg, msg
+
+
+@pytest.mark.parametrize("lines, meta, col", [
+    (["time,T1,T1,P1", "0.0,1,2,3", "0.5,1,2,3"], None, "T1"),              # duplicated
+    (["T1,P1", "1,2", "1,2"], None, "time"),                               # no time
+    ([HEADER.replace(",P2", ""), *(r.rsplit(",", 1)[0] for r in _rows())], META, "P2"),  # missing
+    ([HEADER, *_rows()], {**META, "units": {**META["units"], "P1": "furlongs"}}, "P1"),
+    ([HEADER, *_rows()], {**META, "nominal_window": [0.0, 99.0]}, "time"),
+    ([HEADER, *_rows()], {**META, "nominal_window": [-3.0, 1.0]}, "time"),
+    ([HEADER, *_rows()], {**META, "sample_time": 0.25}, "time"),
+])
+def test_bad_structure_names_file_and_column(tmp_path, lines, meta, col):
+    path = _write(tmp_path, lines, meta)
+    with pytest.raises(ValueError) as err:
+        read_csv(path)
+    msg = str(err.value)
+    assert str(path) in msg and f"column {col!r}" in msg and "row" in msg, msg
+
+
+def test_empty_files(tmp_path):
+    for lines in ([""], [HEADER]):
+        path = _write(tmp_path, lines, META, name=f"e{len(lines[0])}")
+        with pytest.raises(ValueError, match=str(path)):
+            read_csv(path)
+
+
+def test_missing_sidecar_warns_and_infers(tmp_path):
+    path = _write(tmp_path, [HEADER, *_rows(n=11, dt=0.02)])
+    with pytest.warns(UserWarning, match="sidecar"):
+        rec = read_csv(path)
+    assert rec.sample_time == pytest.approx(0.02)
+    assert rec.nominal_window == pytest.approx((0.0, 0.04))  # first 20 % of 0.2 s
+    assert rec.units == {"T1": "degC", "T2": "degC", "P1": "kPa", "P2": "kPa"}
+
+
+def test_round_trip_loses_nothing(tmp_path):
+    rng = np.random.default_rng(0)
+    n = 200
+    df = pd.DataFrame({"time": np.arange(n) * 0.02, "T1": 88.9 + rng.standard_normal(n) / 7,
+                       "T2": 89 + rng.random(n) * 1e-13, "P1": 181.5 + rng.standard_normal(n),
+                       "P2": np.full(n, 1 / 3), "Q": rng.random(n)})
+    rec = Recording.from_frame(df, nominal_window=[0.0, 1.0], units={"Q": "L/s"},
+                               fault={"name": "Rleak-", "time": 2.0}, operator="me",
+                               extra={"nested": [1, 2.5]})
+    path = rec.to_csv(tmp_path / "sub" / "r.csv")
+    assert path.with_suffix(".json").exists()
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        back = read_csv(path)
+    pd.testing.assert_frame_equal(back.frame, rec.frame, check_exact=True)
+    assert back.meta == rec.meta
+    assert back.meta["operator"] == "me" and back.fault == {"name": "Rleak-", "time": 2.0}
+
+
+def test_from_frame_validates():
+    df = pd.DataFrame({"time": [0.0, 1.0, 2.0], "T1": [1.0, np.nan, 2.0]})
+    with pytest.raises(ValueError, match=r"column 'T1', row 1"):
+        Recording.from_frame(df)
+    with pytest.raises(TypeError, match="frame"):
+        Recording.from_frame({"time": [0.0]})
+    with pytest.raises(ValueError, match="units"):
+        Recording.from_frame(pd.DataFrame({"time": [0.0, 1.0], "X": [1.0, 2.0]}))
