@@ -31,13 +31,15 @@ _API: dict[str, str] = {
     # recordings
     "Recording": "recording", "read_csv": "recording",
     # signals: numbers in, numbers out
-    "median_filter": "signals.median",
+    "median_filter": "signals.median", "long_run_variance": "signals.median",
     "derivative_filter": "signals.derivative", "noise_gain": "signals.derivative",
     "estimate_derivative": "signals.derivative", "frequency_response": "signals.derivative",
+    "ideal_response": "signals.derivative", "difference_response": "signals.derivative",
     "glr": "signals.glr", "GLRResult": "signals.glr", "GLRDetector": "signals.glr",
     "Alarm": "signals.glr", "cusum": "signals.glr",
     "glr_threshold": "signals.arl", "glr_arl": "signals.arl",
     "cusum_arl": "signals.arl", "cusum_threshold": "signals.arl",
+    "siegmund_nu": "signals.arl",
     "discontinuity_test": "signals.discontinuity",
     # signal-to-symbol
     "MonitorConfig": "monitor", "SymbolTrace": "monitor", "monitor_signal": "monitor",

@@ -1,0 +1,275 @@
+"""GLR and CUSUM: brute force, streaming twin, CUSUM identities, the 3-sigma step facts."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+from transcend_lab.signals.glr import Alarm, GLRDetector, GLRResult, cusum, glr
+from transcend_lab.symbols import Sym
+
+# ----------------------------------------------------------------------------- brute force
+
+
+def brute_glr(x, mu0, sigma, window=None, min_jump=0.0):
+    """O(N^2) GLR straight from the definition (signal.md a.2); ties -> latest onset."""
+    r = np.asarray(x, float) - mu0
+    n_samples = r.size
+    P = np.concatenate(([0.0], np.cumsum(r)))
+    table = []  # per k: list of (value, j, D/n)
+    for k in range(n_samples):
+        lo = 0 if window is None else max(0, k - window + 1)
+        row = []
+        for j in range(lo, k + 1):
+            D = P[k + 1] - P[j]
+            n = k - j + 1
+            if min_jump == 0 or abs(D) / n >= min_jump:
+                v = D * D / (2 * sigma**2 * n)
+            else:
+                v = (min_jump * abs(D) - n * min_jump**2 / 2) / sigma**2
+            row.append((v, j, D / n))
+        table.append(row)
+    return table
+
+
+def check_against_brute(res: GLRResult, table, h, tol=1e-9):
+    stat = np.array([max(v for v, _, _ in row) for row in table])
+    np.testing.assert_allclose(res.statistic, stat, rtol=1e-12, atol=1e-12)
+    for k, row in enumerate(table):
+        vals = {j: (v, jump) for v, j, jump in row}
+        j = int(res.argmax[k])
+        # the reported onset attains the maximum ...
+        assert j in vals
+        assert vals[j][0] >= stat[k] - tol * max(1.0, abs(stat[k]))
+        # ... and is the latest maximiser when the maximum is not a near tie
+        near = [jj for v, jj, _ in row if v >= stat[k] - tol * max(1.0, abs(stat[k]))]
+        exact = [jj for v, jj, _ in row if v == stat[k]]
+        if len(near) == 1:
+            assert j == near[0]
+        elif vals[j][0] == stat[k]:
+            assert j == max(exact)
+    hits = np.flatnonzero(stat >= h)
+    if hits.size == 0 or np.any(np.abs(stat - h) < 1e-9):
+        if hits.size == 0:
+            assert res.alarm is None and res.onset is None and res.jump is None
+            assert res.sign is Sym.ZERO
+        return
+    k = int(hits[0])
+    assert res.alarm == k
+    assert res.onset == res.argmax[k]
+    expected_jump = {j: jump for _, j, jump in table[k]}[res.onset]
+    assert res.jump == pytest.approx(expected_jump, rel=1e-12, abs=1e-12)
+    assert res.sign is (Sym.PLUS if res.jump > 0 else Sym.MINUS)
+
+
+def stream(x, *args):
+    det = GLRDetector(*args)
+    stat, onset, alarms = [], [], []
+    for v in x:
+        a = det.update(v)
+        stat.append(det.statistic)
+        onset.append(det.onset)
+        if a is not None:
+            alarms.append(a)
+    return np.array(stat), np.array(onset), alarms
+
+
+grid = st.integers(-8, 8).map(lambda i: i / 4)          # exact arithmetic: real ties
+smooth = st.floats(-4, 4, allow_nan=False, allow_infinity=False)
+signals = st.one_of(st.lists(grid, min_size=1, max_size=60),
+                    st.lists(smooth, min_size=1, max_size=60))
+windows = st.one_of(st.none(), st.integers(1, 70))
+
+
+@settings(max_examples=150, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(x=signals, mu0=st.sampled_from([0.0, 0.25, -0.5]), sigma=st.sampled_from([0.5, 1.0, 2.0]),
+       h=st.sampled_from([0.5, 2.0, 5.0]), window=windows,
+       min_jump=st.sampled_from([0.0, 0.0, 0.25, 0.5, 1.5]))
+def test_glr_equals_brute_force(x, mu0, sigma, h, window, min_jump):
+    table = brute_glr(x, mu0, sigma, window, min_jump)
+    res = glr(x, mu0, sigma, h, window=window, min_jump=min_jump)
+    check_against_brute(res, table, h)
+
+
+@settings(max_examples=60, deadline=None)
+@given(seed=st.integers(0, 2**32 - 1), n=st.integers(1, 400), window=windows,
+       min_jump=st.sampled_from([0.0, 0.3]), step=st.floats(-3, 3))
+def test_streaming_equals_batch(seed, n, window, min_jump, step):
+    rng = np.random.default_rng(seed)
+    x = rng.normal(size=n)
+    x[n // 2:] += step
+    res = glr(x, 0.0, 1.0, 6.0, window=window, min_jump=min_jump)
+    stat, onset, alarms = stream(x, 0.0, 1.0, 6.0, window, min_jump)
+    np.testing.assert_allclose(stat, res.statistic, rtol=1e-12, atol=0)
+    np.testing.assert_array_equal(onset, res.argmax)
+    assert [a.index for a in alarms] == list(np.flatnonzero(res.statistic >= 6.0))
+    if res.alarm is None:
+        assert alarms == []
+    else:
+        first = alarms[0]
+        assert (first.index, first.onset, first.sign) == (res.alarm, res.onset, res.sign)
+        assert first.jump == pytest.approx(res.jump, rel=1e-12)
+
+
+def test_long_windowed_stream_equals_batch():
+    # several blocks of the window-limited detector, and a change late in the record
+    rng = np.random.default_rng(7)
+    x = rng.normal(size=3000)
+    x[2500:] += 0.6
+    for window in (1, 7, 64, 100, 1000, None):
+        res = glr(x, 0.0, 1.0, 12.0, window=window)
+        stat, onset, _ = stream(x, 0.0, 1.0, 12.0, window)
+        np.testing.assert_allclose(stat, res.statistic, rtol=1e-12, atol=0)
+        np.testing.assert_array_equal(onset, res.argmax)
+        # the brute force on a tail, with the window
+        k = 2999
+        lo = 0 if window is None else k - window + 1
+        P = np.concatenate(([0.0], np.cumsum(x)))
+        js = np.arange(lo, k + 1)
+        v = (P[k + 1] - P[js]) ** 2 / (2 * (k - js + 1))
+        assert res.statistic[k] == pytest.approx(v.max(), rel=1e-12)
+        assert res.argmax[k] == js[np.flatnonzero(v == v.max())[-1]]
+
+
+def test_hand_example():
+    # x = 0,0,4 ; sigma 1: g_2 = max(16/2, 16/4, 16/6) = 8 at onset 2
+    res = glr([0.0, 0.0, 4.0], 0.0, 1.0, 5.0)
+    assert res.statistic.tolist() == [0.0, 0.0, 8.0]
+    assert (res.alarm, res.onset, res.jump, res.sign) == (2, 2, 4.0, Sym.PLUS)
+    # no alarm: fields None and ZERO, statistic still there
+    res = glr([0.0, 1.0], 0.0, 1.0, 5.0)
+    assert res.alarm is None and res.onset is None and res.jump is None
+    assert res.sign is Sym.ZERO and res.statistic[1] == pytest.approx(0.5)
+
+
+def test_statistic_continues_after_alarm_and_detector_reset():
+    x = np.r_[np.zeros(10), np.full(10, -2.0)]
+    res = glr(x, 0.0, 1.0, 3.0)
+    assert res.alarm == 11 and res.sign is Sym.MINUS
+    assert res.statistic[-1] == pytest.approx(4.0 * 10 / 2)   # (2*10)^2/(2*10)
+    det = GLRDetector(0.0, 1.0, 3.0)
+    alarms = [a for a in map(det.update, x) if a]
+    assert len(alarms) == 9 and isinstance(alarms[0], Alarm)
+    assert alarms[0].index == 11 and alarms[0].onset == 10 and alarms[0].jump == -2.0
+    det.reset()
+    assert det.statistic == 0.0
+    assert det.update(0.0) is None and det.statistic == 0.0
+
+
+def test_min_jump_formula_by_hand():
+    # one sample of +0.2 with nu_m = 1: S = (1 * 0.2 - 1/2) / 1 = -0.3
+    res = glr([0.2], 0.0, 1.0, 1.0, min_jump=1.0)
+    assert res.statistic[0] == pytest.approx(-0.3)
+    # a jump >= nu_m is the ordinary GLR
+    res = glr([2.0], 0.0, 1.0, 1.0, min_jump=1.0)
+    assert res.statistic[0] == pytest.approx(2.0)
+
+
+# ----------------------------------------------------------------------------- CUSUM
+
+
+def page_recursion(x, mu0, nu, sigma):
+    gp = gm = 0.0
+    lp = lm = 0
+    out, on = [], []
+    for k, v in enumerate(np.asarray(x, float) - mu0):
+        gp = gp + nu / sigma**2 * (v - nu / 2)
+        gm = gm + nu / sigma**2 * (-v - nu / 2)
+        if gp <= 0:
+            gp, lp = 0.0, k + 1
+        if gm <= 0:
+            gm, lm = 0.0, k + 1
+        out.append(max(gp, gm))
+        on.append(lp if gp >= gm else lm)
+    return np.array(out), np.array(on)
+
+
+@settings(max_examples=60, deadline=None)
+@given(seed=st.integers(0, 2**32 - 1), n=st.integers(1, 300), nu=st.floats(0.2, 3.0),
+       sigma=st.floats(0.3, 3.0), step=st.floats(-3, 3))
+def test_cusum_equals_page_recursion(seed, n, nu, sigma, step):
+    rng = np.random.default_rng(seed)
+    x = rng.normal(scale=sigma, size=n)
+    x[n // 3:] += step
+    res = cusum(x, 0.0, nu, sigma, 4.0)
+    ref, onset = page_recursion(x, 0.0, nu, sigma)
+    np.testing.assert_allclose(res.statistic, ref, rtol=1e-9, atol=1e-9)
+    stable = np.abs(ref) > 1e-9          # zero-crossings decided by rounding are skipped
+    np.testing.assert_array_equal(res.argmax[stable], onset[stable])
+    hits = np.flatnonzero(ref >= 4.0)
+    if hits.size and not np.any(np.abs(ref - 4.0) < 1e-9):
+        k = int(hits[0])
+        assert res.alarm == k and res.onset == onset[k]
+        assert res.jump == pytest.approx(np.mean(x[res.onset:k + 1]))
+
+
+def test_full_glr_is_sup_of_cusum_bank():
+    """g_k = sup_nu CUSUM_nu(k) for the exact GLR (signal.md a.2, d)."""
+    rng = np.random.default_rng(3)
+    x = rng.normal(size=400)
+    x[250:] += 0.8
+    g = glr(x, 0.0, 1.0, 1e9).statistic
+    nus = np.linspace(0.002, 4.0, 2000)
+    bank = np.max([cusum(x, 0.0, nu, 1.0, 1e9).statistic for nu in nus], axis=0)
+    assert np.all(bank <= g + 1e-9)
+    assert np.max(g - bank) < 1e-3
+
+
+def test_three_sigma_step_facts():
+    """3-sigma step, h = 9.4, M = 250, no alarm before t0 (signal.md d)."""
+    rng = np.random.default_rng(2024)
+    t0, reps = 150, 1000
+    delays, onset_err, sign_ok = [], [], []
+    for _ in range(reps):
+        x = rng.normal(size=t0 + 40)
+        x[t0:] += 3.0
+        res = glr(x, 0.0, 1.0, 9.4, window=250)
+        if res.alarm is None or res.alarm < t0:
+            continue
+        delays.append(res.alarm - t0)
+        onset_err.append(abs(res.onset - t0))
+        sign_ok.append(res.sign is Sym.PLUS)
+    n = len(delays)
+    assert n > 0.9 * reps
+    assert np.mean(np.array(delays) <= 5) >= 0.995       # 99.8 % in signal.md
+    assert np.mean(np.array(onset_err) <= 2) >= 0.96     # 97.8 %
+    assert all(sign_ok)
+
+
+# ----------------------------------------------------------------------------- validation
+
+
+@pytest.mark.parametrize("kwargs, word", [
+    (dict(x=[]), "x"), (dict(x=[0.0, math.nan]), "x"), (dict(x=[[1.0]]), "x"),
+    (dict(sigma=0.0), "sigma"), (dict(sigma=-1.0), "sigma"), (dict(sigma=math.inf), "sigma"),
+    (dict(threshold=0.0), "threshold"), (dict(threshold=-2.0), "threshold"),
+    (dict(window=0), "window"), (dict(window=2.5), "window"), (dict(window=True), "window"),
+    (dict(min_jump=-0.1), "min_jump"), (dict(mu0=math.nan), "mu0"),
+])
+def test_glr_bad_input(kwargs, word):
+    args = dict(x=[0.0, 1.0], mu0=0.0, sigma=1.0, threshold=5.0)
+    args.update(kwargs)
+    with pytest.raises(ValueError, match=word):
+        glr(**args)
+    if "x" not in kwargs:
+        args.pop("x")
+        with pytest.raises(ValueError, match=word):
+            GLRDetector(**args)
+
+
+def test_bad_input_streaming_and_cusum():
+    det = GLRDetector(0.0, 1.0, 5.0)
+    with pytest.raises(ValueError, match="x_k"):
+        det.update(math.nan)
+    with pytest.raises(ValueError, match="sigma"):
+        cusum([0.0], 0.0, 1.0, 0.0, 5.0)
+    with pytest.raises(ValueError, match="jump"):
+        cusum([0.0], 0.0, 0.0, 1.0, 5.0)
+    with pytest.raises(ValueError, match="threshold"):
+        cusum([0.0], 0.0, 1.0, 1.0, 0.0)
+    with pytest.raises(ValueError, match="x"):
+        cusum([], 0.0, 1.0, 1.0, 1.0)

@@ -1,0 +1,260 @@
+"""Average run lengths (mean samples between false alarms) and thresholds.
+
+A detector's threshold ``h`` is chosen for a target mean time between false
+alarms, the in-control average run length ARL0, in samples (signal.md a.4;
+Basseville & Nikiforov 1993, Sec. 5.2).  At 50 Hz, one false alarm per hour
+is ARL0 = 180 000 samples.
+
+* :func:`glr_arl` / :func:`glr_threshold`: the window-limited two-sided GLR
+  of :func:`transcend_lab.signals.glr.glr`, by the approximation of Siegmund
+  & Venkatraman (Ann. Statist. 23, 1995, 255-271), and its full-window limit.
+* :func:`cusum_arl` / :func:`cusum_threshold`: Page's CUSUM with a known jump,
+  by Siegmund's corrected-diffusion approximation (Siegmund 1985, Ch. X;
+  Basseville & Nikiforov 1993, Sec. 5.2), one- or two-sided.
+
+These are approximations for large ``h`` (ARL0 of a few hundred samples and
+more); confirm a final threshold by replaying fault-free data.
+
+Examples
+--------
+>>> from transcend_lab.signals.arl import glr_threshold, glr_arl, cusum_arl
+>>> round(glr_threshold(180_000, window=250), 2)   # 1 false alarm / hour at 50 Hz
+12.46
+>>> round(cusum_arl(5.0, jump=1.0, sigma=1.0, two_sided=False))
+938
+"""
+
+from __future__ import annotations
+
+import math
+import numbers
+from functools import lru_cache
+
+import numpy as np
+from scipy import integrate, optimize, special
+
+__all__ = ["glr_arl", "glr_threshold", "cusum_arl", "cusum_threshold", "siegmund_nu"]
+
+_RHO = 0.583  # Siegmund's overshoot constant, E[overshoot]/sigma ~ 0.583 (2*0.583 = 1.166)
+
+
+def _real(value: object, name: str, *, positive: bool = False) -> float:
+    if isinstance(value, bool) or not isinstance(value, numbers.Real):
+        raise TypeError(f"{name} must be a real number, got {type(value).__name__}")
+    v = float(value)
+    if not math.isfinite(v):
+        raise ValueError(f"{name} must be finite, got {value!r}")
+    if positive and v <= 0:
+        raise ValueError(f"{name} must be > 0, got {value!r}")
+    return v
+
+
+def _window(window: object) -> int | None:
+    if window is None:
+        return None
+    if isinstance(window, bool) or not isinstance(window, numbers.Integral) or int(window) < 2:
+        raise ValueError(f"window must be an int >= 2 or None, got {window!r}")
+    return int(window)
+
+
+def siegmund_nu(x: float | np.ndarray) -> float | np.ndarray:
+    """Siegmund's overshoot correction ``nu(x)`` (Siegmund 1985, Ch. X).
+
+    ``nu(x) ~ (2/x) (Phi(x/2) - 1/2) / ((x/2) Phi(x/2) + phi(x/2))``, with
+    ``nu(0) = 1`` and ``nu(x) ~ 2/x**2`` for large ``x``.
+
+    Examples
+    --------
+    >>> round(float(siegmund_nu(1.0)), 4)
+    0.5488
+    """
+    x = np.asarray(x, dtype=float)
+    half = x / 2.0
+    Phi = special.ndtr(half)
+    phi = np.exp(-half * half / 2.0) / math.sqrt(2.0 * math.pi)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        val = (2.0 / x) * (Phi - 0.5) / (half * Phi + phi)
+    val = np.where(x == 0, 1.0, val)
+    return float(val) if val.ndim == 0 else val
+
+
+@lru_cache(maxsize=4096)
+def _integral(lo: float, hi: float) -> float:
+    value, _ = integrate.quad(lambda u: u * siegmund_nu(u) ** 2, lo, hi, limit=200)
+    return value
+
+
+def glr_arl(threshold: float, window: int | None = None) -> float:
+    """In-control ARL (samples) of the two-sided GLR for a change in mean.
+
+    Parameters
+    ----------
+    threshold : float
+        Threshold ``h`` (> 0) on ``g_k`` (the log-likelihood ratio of
+        :func:`transcend_lab.signals.glr.glr`).
+    window : int or None
+        Largest post-change length ``M`` (>= 2), or None for all onsets.
+
+    Returns
+    -------
+    float
+        Approximate mean number of samples to a false alarm.
+
+    Notes
+    -----
+    Siegmund & Venkatraman (1995), with ``b = sqrt(2 h)``:
+
+        ARL0 ~ sqrt(2 pi) e**h / ( sqrt(2 h) * int_{sqrt(2h/M)}^{sqrt(2h)} x nu(x)**2 dx ),
+
+    ``nu`` from :func:`siegmund_nu`; for ``window=None`` the lower limit is 0
+    (``int_0^inf x nu**2 dx ~ 0.836``).  The ARL rises with ``h`` and falls
+    with ``M``.  Checked by Monte Carlo (tests/test_arl.py; signal.md a.4:
+    ratio 0.94-1.16 for M = 25-250, h = 6-9.4).  Not meant for ``h`` below
+    about 3, where the approximation is not monotone.
+
+    Examples
+    --------
+    >>> round(glr_arl(9.4, window=250), -2)
+    10000.0
+    """
+    h = _real(threshold, "threshold", positive=True)
+    M = _window(window)
+    b = math.sqrt(2.0 * h)
+    lo = 0.0 if M is None else math.sqrt(2.0 * h / M)
+    return math.sqrt(2.0 * math.pi) * math.exp(h) / (b * _integral(lo, b))
+
+
+def glr_threshold(arl0: float, window: int | None = None) -> float:
+    """Threshold ``h`` of the GLR for a mean time between false alarms ``arl0``.
+
+    Parameters
+    ----------
+    arl0 : float
+        Target in-control ARL in samples (e.g. ``3600 / dt`` for one false
+        alarm per hour); must be at least about 20.
+    window : int or None
+        As in :func:`glr_arl`.
+
+    Returns
+    -------
+    float
+        ``h`` with ``glr_arl(h, window) == arl0``, found by Brent's method on
+        the increasing branch of :func:`glr_arl`.
+
+    Examples
+    --------
+    >>> [round(glr_threshold(1.8e5, w), 2) for w in (50, 250, None)]
+    [12.3, 12.46, 12.51]
+    """
+    target = _real(arl0, "arl0", positive=True)
+    M = _window(window)
+    lo = 2.0
+    f = lambda h: math.log(glr_arl(h, M)) - math.log(target)  # noqa: E731
+    # start of the increasing branch (the approximation turns up again for small h)
+    res = optimize.minimize_scalar(lambda h: glr_arl(h, M), bounds=(0.05, 5.0),
+                                   method="bounded")
+    lo = float(res.x)
+    if f(lo) > 0:
+        raise ValueError(f"arl0 must be larger than {glr_arl(lo, M):.3g} samples for the "
+                         f"Siegmund-Venkatraman approximation, got {arl0!r}")
+    hi = max(10.0, math.log(target) + 10.0)
+    return float(optimize.brentq(f, lo, hi, xtol=1e-10))
+
+
+def _one_sided(h: float, nu: float, sigma: float, shift: float) -> float:
+    mu_s = (nu / sigma**2) * (shift - nu / 2.0)      # mean of the LLR increment
+    sd_s = abs(nu) / sigma                             # its standard deviation
+    b = h + 2.0 * _RHO * sd_s
+    if mu_s == 0.0:
+        return (b / sd_s) ** 2
+    a = 2.0 * mu_s * b / sd_s**2
+    return sd_s**2 / (2.0 * mu_s**2) * (math.expm1(-a) + a)
+
+
+def cusum_arl(threshold: float, jump: float, sigma: float, shift: float = 0.0,
+              two_sided: bool = True) -> float:
+    """ARL (samples) of Page's CUSUM for a known jump, by Siegmund's approximation.
+
+    Parameters
+    ----------
+    threshold : float
+        Threshold ``h`` (> 0) on the cumulative log-likelihood ratio, as in
+        :func:`transcend_lab.signals.glr.cusum`.
+    jump : float
+        The jump the CUSUM is tuned for, ``nu`` (non-zero; units of x).
+    sigma : float
+        Noise standard deviation (> 0).
+    shift : float
+        The actual mean change (units of x): 0 gives ARL0 (false alarms),
+        ``shift = jump`` the mean detection delay ARL1 of the matching side.
+    two_sided : bool
+        True (default): the two-sided CUSUM of :func:`~transcend_lab.signals.glr.cusum`,
+        combined as ``1/ARL = 1/ARL+ + 1/ARL-`` (exact for ARL0 of this
+        symmetric scheme up to the approximation of each side).  False: the
+        one-sided CUSUM for an increase of ``|jump|``.
+
+    Returns
+    -------
+    float
+        Approximate average run length in samples.
+
+    Notes
+    -----
+    For LLR increments with mean ``mu`` and std ``s`` (here
+    ``mu = (nu/sigma**2)(shift - nu/2)``, ``s = nu/sigma``) and
+    ``b = h + 1.166 s``:
+
+        ARL ~ s**2 / (2 mu**2) * (exp(-2 mu b / s**2) - 1 + 2 mu b / s**2)
+
+    (Siegmund 1985, Ch. X; Basseville & Nikiforov 1993, Sec. 5.2).  With
+    ``delta = nu/sigma`` and ``shift = 0`` this is
+    ``ARL0 = (2/delta**2)(e**b - 1 - b)`` per side.
+
+    Examples
+    --------
+    >>> round(cusum_arl(5.0, 1.0, 1.0))                      # two-sided ARL0
+    469
+    >>> round(cusum_arl(5.0, 1.0, 1.0, shift=1.0), 1)        # delay for a 1-sigma jump
+    10.3
+    """
+    h = _real(threshold, "threshold", positive=True)
+    nu = abs(_real(jump, "jump"))
+    if nu == 0:
+        raise ValueError("jump must be non-zero")
+    s = _real(sigma, "sigma", positive=True)
+    d = _real(shift, "shift")
+    up = _one_sided(h, nu, s, d)
+    if not two_sided:
+        return up
+    down = _one_sided(h, nu, s, -d)
+    return 1.0 / (1.0 / up + 1.0 / down)
+
+
+def cusum_threshold(arl0: float, jump: float, sigma: float, two_sided: bool = True) -> float:
+    """Threshold ``h`` of the CUSUM with in-control ARL ``arl0`` (samples).
+
+    Inverts :func:`cusum_arl` (``shift = 0``) by Brent's method.
+
+    Examples
+    --------
+    >>> round(cusum_threshold(469.0, 1.0, 1.0), 2)
+    5.0
+    """
+    target = _real(arl0, "arl0", positive=True)
+    nu = abs(_real(jump, "jump"))
+    if nu == 0:
+        raise ValueError("jump must be non-zero")
+    s = _real(sigma, "sigma", positive=True)
+
+    def f(h: float) -> float:
+        base = _one_sided(h, nu, s, 0.0)
+        arl = base / 2.0 if two_sided else base
+        return math.log(arl) - math.log(target)
+
+    if f(0.0) > 0:
+        raise ValueError(f"arl0 must exceed {math.exp(f(0.0)) * target:.3g} samples "
+                         f"(the ARL at h = 0), got {arl0!r}")
+    hi = 10.0
+    while f(hi) < 0:
+        hi *= 2.0
+    return float(optimize.brentq(f, 0.0, hi, xtol=1e-12))

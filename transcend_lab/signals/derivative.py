@@ -1,0 +1,302 @@
+"""Minimum-variance FIR derivative filters (the slope feature of the monitor).
+
+The paper estimates derivatives with a linear FIR filter "that minimizes the
+noise power gain in the derivative signal" (Manders et al. 2000, Sec. III-B,
+after Barford et al. and Vainio, Renfors & Saramaki, IEEE TIM 46(5), 1997).
+Model the last ``N`` samples as a polynomial of degree ``p`` and ask for the
+taps ``h`` (``h[0]`` weights the newest sample) that
+
+    minimise  h^T h   subject to   A^T h = c,
+
+where ``A[i, m] = t_i**m`` (``t_i = -i``, the age of sample ``x[n - i]`` in
+samples, ``m = 0..p``) and ``c[m] = d^q/dt^q t**m`` at the newest sample
+``t = 0`` (``c[q] = q!``, all others 0).  The constraints make the estimate
+exact for every polynomial of degree <= p (unbiased); the objective makes
+its variance ``sigma**2 sum(h**2)`` minimal for white noise.  The solution is
+``h = A (A^T A)^-1 c`` (Lagrange multipliers), the least-squares polynomial
+fit differentiated at ``t = 0``; it is computed here with centred, scaled
+time and a QR factorisation, so long filters stay accurate.
+
+For ``degree == order`` the ``order``-th derivative of the fitted polynomial
+is a constant, so the estimate is the same anywhere in the window; for the
+slope (``order = degree = 1``) the taps are
+``h[i] = -12 (i - (N - 1)/2) / (N (N**2 - 1))``, with noise gain
+``12 / (N (N**2 - 1))``: the Cramer-Rao bound for the slope of a line with
+unknown intercept (Kay 1993, Sec. 3.11), so no unbiased linear estimator does
+better.  The price is delay: the line fit is exact for quadratics at the
+window centre, so on a curving signal the estimate describes the slope
+``(N - 1)/2`` samples ago (12 samples = 0.24 s for N = 25 at 50 Hz); an
+end-point estimate (``degree = 2``) removes that bias at about 15 times the
+noise gain.
+
+Examples
+--------
+>>> import numpy as np
+>>> from transcend_lab.signals.derivative import derivative_filter, noise_gain
+>>> derivative_filter(3).round(12) + 0.0  # slope from 3 samples: (x[n] - x[n-2]) / 2
+array([ 0.5,  0. , -0.5])
+>>> round(noise_gain(derivative_filter(25)) * 25 * (25**2 - 1) / 12, 12)   # the CRLB
+1.0
+"""
+
+from __future__ import annotations
+
+import math
+import numbers
+
+import numpy as np
+from scipy import linalg, signal
+
+__all__ = ["derivative_filter", "noise_gain", "frequency_response", "ideal_response",
+           "difference_response", "estimate_derivative"]
+
+
+def _int(value: object, name: str, minimum: int) -> int:
+    if isinstance(value, bool) or not isinstance(value, numbers.Integral):
+        raise ValueError(f"{name} must be an int >= {minimum}, got {value!r}")
+    v = int(value)
+    if v < minimum:
+        raise ValueError(f"{name} must be an int >= {minimum}, got {v}")
+    return v
+
+
+def derivative_filter(length: int, order: int = 1, degree: int | None = None) -> np.ndarray:
+    """Taps of the unbiased minimum-variance FIR estimator of a derivative.
+
+    Parameters
+    ----------
+    length : int
+        Number of taps ``N`` (samples in the window), ``N >= degree + 1``;
+        odd or even.
+    order : int
+        Derivative order ``q`` (1 slope, 2 curvature; 0 gives a smoother).
+    degree : int, optional
+        Degree ``p >= order`` of the local polynomial model; default ``order``.
+
+    Returns
+    -------
+    ndarray, shape (length,)
+        ``h`` with ``h[0]`` weighting the newest sample: the estimate at
+        sample ``n`` is ``sum(h[i] * x[n - i]) / dt**order`` (units of ``x``
+        per second**order when ``dt`` is in seconds).
+
+    Notes
+    -----
+    ``h = A (A^T A)^-1 c`` solves ``min h^T h`` s.t. ``A^T h = c``
+    (linearly constrained least squares; Vainio et al. 1997).  With
+    ``u = (t - tbar)/s`` the basis ``B[i, m] = u_i**m`` is factorised
+    ``B = Q R`` and ``h = Q R^-T c_u``, where ``c_u`` holds the constraints
+    rewritten for ``u`` (``d^q/dt^q = s**-q d^q/du^q``).  It equals
+    ``scipy.signal.savgol_coeffs(N, p, deriv=q, pos=N-1, use='dot')[::-1]``
+    for odd N, without savgol's pitfalls for even or long windows.
+
+    Examples
+    --------
+    >>> np.round(derivative_filter(5, order=2), 6)          # centred curvature, p = 2
+    array([ 0.285714, -0.142857, -0.285714, -0.142857,  0.285714])
+    >>> h = derivative_filter(4, order=1, degree=2)          # end-point slope, even N
+    >>> float(np.round(h @ (-np.arange(4.0)) ** 2, 12))      # d/dt t^2 at t=0 is 0
+    0.0
+    """
+    n = _int(length, "length", 1)
+    q = _int(order, "order", 0)
+    p = q if degree is None else _int(degree, "degree", 0)
+    if p < q:
+        raise ValueError(f"degree must be >= order ({q}), got {p}")
+    if n < p + 1:
+        raise ValueError(f"length must be >= degree + 1 = {p + 1}, got {n}")
+    t = -np.arange(n, dtype=float)                  # age of x[n - i], in samples
+    tbar = t.mean()
+    s = max((n - 1) / 2.0, 1.0)
+    u = (t - tbar) / s
+    u0 = (0.0 - tbar) / s                           # the newest sample in u
+    B = np.vander(u, p + 1, increasing=True)        # B[i, m] = u_i**m
+    c = np.zeros(p + 1)
+    for m in range(q, p + 1):
+        c[m] = math.factorial(m) / math.factorial(m - q) * u0 ** (m - q) / s**q
+    Q, R = linalg.qr(B, mode="economic")
+    z = linalg.solve_triangular(R, c, trans="T")
+    return Q @ z
+
+
+def noise_gain(h: np.ndarray) -> float:
+    """White-noise power gain ``sum(h**2)`` of FIR taps ``h``.
+
+    ``Var(estimate) = sigma**2 * noise_gain(h) / dt**(2 order)`` for white
+    noise of variance ``sigma**2``.
+
+    Examples
+    --------
+    >>> noise_gain([1.0, -1.0])              # the first difference
+    2.0
+    """
+    arr = np.asarray(h, dtype=float)
+    if arr.ndim != 1 or arr.size == 0:
+        raise ValueError("h must be a non-empty 1-D array of taps")
+    return float(np.sum(arr * arr))
+
+
+def frequency_response(h: np.ndarray, n: int = 512) -> tuple[np.ndarray, np.ndarray]:
+    """Frequency response ``H(omega) = sum_i h[i] exp(-1j omega i)`` on [0, pi).
+
+    Parameters
+    ----------
+    h : array_like
+        FIR taps, ``h[0]`` on the newest sample.
+    n : int
+        Number of frequencies (``omega = pi * arange(n) / n``).
+
+    Returns
+    -------
+    omega : ndarray
+        Angular frequency in rad/sample (multiply by ``1/(2 pi dt)`` for Hz).
+    H : ndarray of complex
+        The response.  Compare with :func:`ideal_response` (``(1j omega)**q``)
+        and :func:`difference_response` (``(1 - exp(-1j omega))**q``, the first
+        difference); for the slope filter ``|H| ~ omega (1 - omega**2
+        (3 N**2 - 7) / 120)`` near 0 (signal.md a.5).
+
+    Examples
+    --------
+    >>> w, H = frequency_response(derivative_filter(25), n=4)
+    >>> np.round(np.abs(H), 3)
+    array([0.   , 0.022, 0.009, 0.004])
+    """
+    taps = np.asarray(h, dtype=float)
+    if taps.ndim != 1 or taps.size == 0:
+        raise ValueError("h must be a non-empty 1-D array of taps")
+    n = _int(n, "n", 1)
+    omega, H = signal.freqz(taps, worN=n)
+    return omega, H
+
+
+def ideal_response(omega: np.ndarray, order: int = 1) -> np.ndarray:
+    """The ideal differentiator ``(1j omega)**order`` (omega in rad/sample).
+
+    Examples
+    --------
+    >>> ideal_response(np.array([0.5]))
+    array([0.+0.5j])
+    """
+    return (1j * np.asarray(omega, dtype=float)) ** _int(order, "order", 0)
+
+
+def difference_response(omega: np.ndarray, order: int = 1) -> np.ndarray:
+    """Response of the ``order``-fold first difference, ``(1 - exp(-1j omega))**order``.
+
+    ``|1 - exp(-1j omega)| = 2 |sin(omega / 2)|``: nearly ideal at low
+    frequency but it passes all high-frequency noise (noise gain 2).
+
+    Examples
+    --------
+    >>> np.round(np.abs(difference_response(np.array([np.pi]))), 12)
+    array([2.])
+    """
+    return (1.0 - np.exp(-1j * np.asarray(omega, dtype=float))) ** _int(order, "order", 0)
+
+
+def _recursive_slope(y: np.ndarray, n: int, anchor: int) -> np.ndarray:
+    """Slope by the S0/S1 recursion of Vainio et al. (1997), re-anchored every block.
+
+    S0_k = S0_{k-1} + y_k - y_{k-N};  S1_k = S1_{k-1} + S0_{k-1} - N y_{k-N};
+    slope_k = 12 / (N (N**2 - 1)) ((N - 1)/2 S0_k - S1_k).  The recursion is
+    unrolled with cumulative sums within each block of ``anchor`` samples, and
+    each block starts from sums recomputed directly from the window, so float
+    drift cannot grow without bound.
+    """
+    total = y.size
+    yp = np.concatenate((np.zeros(n), y))        # y_{k-N} = 0 before the start
+    ages = np.arange(n, dtype=float)
+    out = np.empty(total)
+    scale = 12.0 / (n * (n * n - 1.0))
+    for a in range(0, total, anchor):
+        b = min(total, a + anchor)
+        win = yp[a: a + n][::-1]                  # y_{a-1}, y_{a-2}, ..., y_{a-N}
+        s0 = float(win.sum())
+        s1 = float(ages @ win)
+        new = yp[a + n: b + n]                    # y_k, k = a..b-1
+        old = yp[a: b]                            # y_{k-N}
+        S0 = s0 + np.cumsum(new - old)
+        S0_prev = np.concatenate(([s0], S0[:-1]))
+        S1 = s1 + np.cumsum(S0_prev - n * old)
+        out[a:b] = scale * ((n - 1) / 2.0 * S0 - S1)
+    return out
+
+
+def estimate_derivative(x: np.ndarray, dt: float, length: int, order: int = 1,
+                        degree: int | None = None, method: str = "fir",
+                        anchor: int = 4096) -> np.ndarray:
+    """Causal derivative estimate with the minimum-variance FIR filter.
+
+    Parameters
+    ----------
+    x : array_like, shape (M,)
+        Uniformly sampled signal (finite).
+    dt : float
+        Sample time in seconds (> 0).
+    length : int
+        Filter length ``N`` in samples (``>= degree + 1``).
+    order, degree : int
+        As in :func:`derivative_filter`.
+    method : {"fir", "recursive"}
+        ``"fir"`` convolves with :func:`derivative_filter` taps (any order);
+        ``"recursive"`` is the constant-cost S0/S1 slope recursion of Vainio
+        et al. (1997), for ``order = degree = 1`` only, equal to the FIR to
+        rounding (about 1e-12 relative).
+    anchor : int
+        For ``"recursive"``: recompute the sums from the window every
+        ``anchor`` samples (stops float drift).
+
+    Returns
+    -------
+    ndarray, shape (M,)
+        ``d^q x / dt^q`` in units of ``x`` per second**order at each sample,
+        using samples ``k - N + 1 .. k``; NaN for ``k < N - 1`` (window not full).
+
+    Notes
+    -----
+    Delay: for ``degree = order = 1`` the value at ``k`` is the least-squares
+    slope of the last ``N`` samples, exact for a line and, for a quadratic,
+    equal to the slope at the window centre ``(N - 1)/2`` samples back.
+    Noise: for white noise of std ``sigma`` the slope has variance
+    ``12 sigma**2 / (N (N**2 - 1) dt**2)``, the Cramer-Rao bound.  The signal
+    is referred to its first sample before filtering (a derivative ignores
+    constants), which keeps rounding small for large offsets.
+
+    Examples
+    --------
+    >>> t = np.arange(6) * 0.5
+    >>> estimate_derivative(3.0 * t + 1.0, dt=0.5, length=3)
+    array([nan, nan,  3.,  3.,  3.,  3.])
+    """
+    try:
+        arr = np.asarray(x, dtype=float)
+    except (TypeError, ValueError) as exc:
+        raise TypeError("x must be a 1-D array of numbers") from exc
+    if arr.ndim != 1:
+        raise ValueError(f"x must be 1-D, got shape {arr.shape}")
+    if arr.size == 0:
+        raise ValueError("x is empty; expected at least one sample")
+    if not np.all(np.isfinite(arr)):
+        bad = int(np.flatnonzero(~np.isfinite(arr))[0])
+        raise ValueError(f"x has a non-finite value (NaN or inf) at index {bad}")
+    if isinstance(dt, bool) or not isinstance(dt, numbers.Real) or not (
+            math.isfinite(float(dt)) and float(dt) > 0):
+        raise ValueError(f"dt must be a finite number > 0 (seconds), got {dt!r}")
+    h = derivative_filter(length, order, degree)
+    q = _int(order, "order", 0)
+    n = h.size
+    out = np.full(arr.size, np.nan)
+    if arr.size < n:
+        return out
+    y = arr - arr[0] if q >= 1 else arr
+    if method == "fir":
+        out[n - 1:] = np.convolve(y, h, mode="valid")
+    elif method == "recursive":
+        if q != 1 or (degree is not None and degree != 1):
+            raise ValueError("method='recursive' supports order=1, degree=1 only")
+        anchor = _int(anchor, "anchor", 1)
+        out[n - 1:] = _recursive_slope(y, n, anchor)[n - 1:]
+    else:
+        raise ValueError(f"method must be 'fir' or 'recursive', got {method!r}")
+    return out / float(dt) ** q

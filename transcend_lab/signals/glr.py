@@ -1,0 +1,758 @@
+"""GLR and CUSUM detection of a change in the mean of a Gaussian signal.
+
+The decision function of the paper (Manders et al. 2000, Sec. III-A) is the
+generalized likelihood ratio for a change of unknown size in the mean of
+independent Gaussian samples with known pre-change mean ``mu0`` and known
+standard deviation ``sigma`` (Basseville & Nikiforov 1993, Sec. 2.4.3).
+With ``r_i = x_i - mu0`` and the cumulative sum ``P_m = r_0 + ... + r_{m-1}``
+(``P_0 = 0``), the statistic at sample ``k`` (0-based) is
+
+    g_k = max_{k-M < j <= k}  (P_{k+1} - P_j)**2 / (2 sigma**2 (k - j + 1)),
+
+the log-likelihood ratio of "the mean changed by nu at sample j" against
+"no change", maximised over the jump nu and the onset j.  ``M`` (``window``)
+limits the post-change length ``k - j + 1`` (Willsky & Jones 1976; Lai 1998);
+``window=None`` is the exact GLR over all onsets.  The alarm time is the
+first ``k`` with ``g_k >= threshold``; the onset estimate is the maximising
+``j`` and the jump estimate ``nu = (P_{k+1} - P_j) / (k - j + 1)``, the mean
+of ``x - mu0`` over the estimated post-change segment.
+
+**Minimum jump.**  With ``min_jump = nu_m > 0`` the likelihood ratio is
+maximised over ``|nu| >= nu_m`` only: for a segment of length ``n`` and sum
+``D`` the candidate value is ``D**2 / (2 sigma**2 n)`` when
+``|D| / n >= nu_m`` and ``(nu_m |D| - n nu_m**2 / 2) / sigma**2`` otherwise
+(signal.md a.2).  The reported ``jump`` is still ``D / n`` of the chosen
+segment.
+
+**Exactness and speed.**  For fixed ``k`` and ``nu`` the log-likelihood ratio
+is linear in the point ``(j, P_j)``, so the maximising onset is always a
+vertex of the lower (``nu > 0``) or upper (``nu < 0``) convex hull of the
+points ``(j, P_j)``, and only the part of each hull whose edges rise (fall)
+can matter (the functional-pruning idea of Focus, Romano et al., JMLR 2023).
+The streaming detector keeps those hulls (O(log n) vertices for a random
+walk, amortised O(1) updates); the window-limited detector keeps the hull of
+the current block of ``window`` onsets and the suffix hulls of the previous
+block.  The batch :func:`glr` evaluates the same candidates vectorised over
+blocks of samples.  Ties between onsets with equal statistic are broken
+towards the latest onset (the shortest post-change segment), in the batch,
+the streaming and the brute-force form alike.
+
+References
+----------
+M. Basseville, I. V. Nikiforov, *Detection of Abrupt Changes: Theory and
+Application*, Prentice Hall 1993, Sec. 2.2 (CUSUM) and 2.4.3 (GLR).
+A. S. Willsky, H. L. Jones, IEEE Trans. Autom. Control 21 (1976) 108-112.
+G. Romano, I. A. Eckley, P. Fearnhead, G. Rigaill, JMLR 24 (2023) 1-36.
+
+Examples
+--------
+>>> import numpy as np
+>>> from transcend_lab.signals.glr import glr, GLRDetector
+>>> x = np.r_[np.zeros(50), np.full(20, 3.0)]
+>>> res = glr(x, mu0=0.0, sigma=1.0, threshold=9.4)
+>>> res.alarm, res.onset, res.jump, str(res.sign)
+(52, 50, 3.0, '+')
+>>> det = GLRDetector(mu0=0.0, sigma=1.0, threshold=9.4)
+>>> alarms = [a for a in map(det.update, x) if a is not None]
+>>> alarms[0].index, alarms[0].onset
+(52, 50)
+"""
+
+from __future__ import annotations
+
+import itertools
+import math
+import numbers
+from collections.abc import Iterator
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..symbols import Sym
+
+__all__ = ["GLRResult", "Alarm", "GLRDetector", "glr", "cusum"]
+
+# --------------------------------------------------------------------------- validation
+
+
+def _check_x(x: object, name: str = "x") -> np.ndarray:
+    try:
+        arr = np.asarray(x, dtype=float)
+    except (TypeError, ValueError) as exc:
+        raise TypeError(f"{name} must be a 1-D array of numbers") from exc
+    if arr.ndim != 1:
+        raise ValueError(f"{name} must be 1-D, got shape {arr.shape}")
+    if arr.size == 0:
+        raise ValueError(f"{name} is empty; expected at least one sample")
+    if not np.all(np.isfinite(arr)):
+        bad = int(np.flatnonzero(~np.isfinite(arr))[0])
+        raise ValueError(f"{name} has a non-finite value (NaN or inf) at index {bad}")
+    return arr
+
+
+def _check_real(value: object, name: str, *, positive: bool = False,
+                nonnegative: bool = False) -> float:
+    if isinstance(value, bool) or not isinstance(value, numbers.Real):
+        raise TypeError(f"{name} must be a real number, got {type(value).__name__}")
+    v = float(value)
+    if not math.isfinite(v):
+        raise ValueError(f"{name} must be finite, got {value!r}")
+    if positive and v <= 0:
+        raise ValueError(f"{name} must be > 0, got {value!r}")
+    if nonnegative and v < 0:
+        raise ValueError(f"{name} must be >= 0, got {value!r}")
+    return v
+
+
+def _check_window(window: object) -> int | None:
+    if window is None:
+        return None
+    if isinstance(window, bool) or not isinstance(window, numbers.Integral):
+        raise ValueError(f"window must be a positive int or None, got {window!r}")
+    if int(window) < 1:
+        raise ValueError(f"window must be >= 1 (samples), got {window!r}")
+    return int(window)
+
+
+# --------------------------------------------------------------------------- results
+
+
+@dataclass(frozen=True)
+class GLRResult:
+    """Outcome of :func:`glr` or :func:`cusum` on a whole signal.
+
+    Attributes
+    ----------
+    statistic : ndarray
+        Decision function ``g_k`` for every sample (computed past the alarm too),
+        a log-likelihood ratio (dimensionless).
+    alarm : int or None
+        First 0-based sample index with ``g_k >= threshold``; None if none.
+    onset : int or None
+        Estimated index of the first changed sample at the alarm.
+    jump : float or None
+        Estimated mean change at the alarm, in the units of ``x``: the mean of
+        ``x - mu0`` over ``onset .. alarm``.
+    sign : Sym
+        ``Sym.PLUS`` or ``Sym.MINUS`` from the sign of ``jump``; ``Sym.ZERO``
+        when there is no alarm.
+    threshold : float
+        The threshold ``h`` used.
+    argmax : ndarray of int
+        The maximising onset ``j`` for every sample (for :func:`cusum`, the
+        last reset of the larger side plus one).
+    """
+
+    statistic: np.ndarray
+    alarm: int | None
+    onset: int | None
+    jump: float | None
+    sign: Sym
+    threshold: float
+    argmax: np.ndarray
+
+    @property
+    def detected(self) -> bool:
+        """True when the threshold was reached."""
+        return self.alarm is not None
+
+
+@dataclass(frozen=True)
+class Alarm:
+    """One sample at which :class:`GLRDetector` is at or above its threshold.
+
+    ``index`` is the 0-based sample count since the start (or ``reset()``),
+    ``onset`` the estimated first changed sample, ``jump`` the mean of
+    ``x - mu0`` from ``onset`` to ``index``, ``sign`` its sign and
+    ``statistic`` the value ``g_k``.
+    """
+
+    index: int
+    onset: int
+    jump: float
+    sign: Sym
+    statistic: float
+
+
+def _sign_of(jump: float) -> Sym:
+    return Sym.PLUS if jump > 0 else (Sym.MINUS if jump < 0 else Sym.ZERO)
+
+
+# --------------------------------------------------------------------------- streaming
+
+
+class GLRDetector:
+    """Streaming GLR detector for a change in mean (the twin of :func:`glr`).
+
+    Parameters
+    ----------
+    mu0 : float
+        Known pre-change mean, in the units of the signal.
+    sigma : float
+        Known noise standard deviation (> 0), same units.  After a median
+        filter use the square root of the long-run variance
+        (:func:`transcend_lab.signals.median.long_run_variance`).
+    threshold : float
+        Threshold ``h`` (> 0) on the log-likelihood ratio; see
+        :func:`transcend_lab.signals.arl.glr_threshold`.
+    window : int or None
+        Largest post-change length ``k - j + 1`` considered, in samples;
+        None considers every onset (the exact GLR).
+    min_jump : float
+        Smallest ``|jump|`` the test looks for (>= 0), units of the signal.
+
+    Notes
+    -----
+    ``update`` costs O(number of hull vertices), about ``2 ln n`` for
+    fault-free data, amortised; memory is O(window) or O(log n).  The
+    arithmetic is the one of :func:`glr`, so batch and streaming agree.
+
+    Examples
+    --------
+    >>> det = GLRDetector(mu0=0.0, sigma=1.0, threshold=5.0, window=10)
+    >>> [det.update(v) for v in [0.0, 0.0]]
+    [None, None]
+    >>> a = det.update(4.0)
+    >>> a.index, a.onset, a.jump, str(a.sign), a.statistic
+    (2, 2, 4.0, '+', 8.0)
+    >>> det.reset(); det.statistic
+    0.0
+    """
+
+    def __init__(self, mu0: float, sigma: float, threshold: float,
+                 window: int | None = None, min_jump: float = 0.0) -> None:
+        self.mu0 = _check_real(mu0, "mu0")
+        self.sigma = _check_real(sigma, "sigma", positive=True)
+        self.threshold = _check_real(threshold, "threshold", positive=True)
+        self.window = _check_window(window)
+        self.min_jump = _check_real(min_jump, "min_jump", nonnegative=True)
+        self._s2 = self.sigma * self.sigma
+        self._two_s2 = 2.0 * self._s2
+        self._half_nu2 = self.min_jump * self.min_jump / 2.0
+        self.reset()
+
+    def reset(self) -> None:
+        """Forget all samples: the next ``update`` is sample 0."""
+        self.statistic = 0.0
+        self.onset: int | None = None
+        self.jump: float | None = None
+        self._k = 0            # samples seen
+        self._P = 0.0          # cumulative sum of x - mu0
+        # current block of onsets: lower hull (lj, lp) and upper hull (uj, up)
+        self._lj: list[int] = []
+        self._lp: list[float] = []
+        self._uj: list[int] = []
+        self._up: list[float] = []
+        # window-limited: onsets of the current block and the previous block
+        self._cur_p: list[float] = []
+        self._cur_start = 0
+        self._prev_p: list[float] = []
+        self._prev_start = 0
+        self._prev_nl: list[int] = []
+        self._prev_nu: list[int] = []
+
+    # -- hull maintenance -----------------------------------------------------
+    @staticmethod
+    def _push(hj: list[int], hp: list[float], j: int, p: float, upper: bool) -> None:
+        # monotone chain; drop the middle of a non-strictly convex triple
+        while len(hj) >= 2:
+            ja, pa, jb, pb = hj[-2], hp[-2], hj[-1], hp[-1]
+            lhs = (pb - pa) * (j - jb)
+            rhs = (p - pb) * (jb - ja)
+            if (lhs <= rhs) if upper else (lhs >= rhs):
+                hj.pop()
+                hp.pop()
+            else:
+                break
+        hj.append(j)
+        hp.append(p)
+
+    @staticmethod
+    def _suffix_links(p: list[float], upper: bool) -> list[int]:
+        """For each offset t, the next vertex of the hull of p[t:] (-1: none)."""
+        m = len(p)
+        nxt = [-1] * m
+        stack: list[int] = []
+        for t in range(m - 1, -1, -1):
+            pt = p[t]
+            while len(stack) >= 2:
+                b, c = stack[-1], stack[-2]
+                lhs = (p[b] - pt) * (c - b)
+                rhs = (p[c] - p[b]) * (b - t)
+                if (lhs <= rhs) if upper else (lhs >= rhs):
+                    stack.pop()
+                else:
+                    break
+            nxt[t] = stack[-1] if stack else -1
+            stack.append(t)
+        return nxt
+
+    def _close_block(self) -> None:
+        self._prev_p = self._cur_p
+        self._prev_start = self._cur_start
+        self._prev_nl = self._suffix_links(self._prev_p, upper=False)
+        self._prev_nu = self._suffix_links(self._prev_p, upper=True)
+        self._cur_p = []
+        self._cur_start = self._k
+        self._lj, self._lp, self._uj, self._up = [], [], [], []
+
+    # -- one sample -------------------------------------------------------------
+    def _step(self, r: float) -> tuple[float, int, float]:
+        """Add residual r; return (g_k, onset j, D = P_{k+1} - P_j)."""
+        k = self._k
+        M = self.window
+        if M is not None and k - self._cur_start == M:
+            self._close_block()
+        pj = self._P
+        self._push(self._lj, self._lp, k, pj, upper=False)
+        self._push(self._uj, self._up, k, pj, upper=True)
+        if M is not None:
+            self._cur_p.append(pj)
+        P = pj + r
+        self._P = P
+        k1 = k + 1
+        self._k = k1
+        nu_m = self.min_jump
+        two_s2 = self._two_s2
+        s2 = self._s2
+        half = self._half_nu2
+        best = -math.inf
+        bj = k
+        bD = 0.0
+
+        def value(D: float, n: int) -> float:
+            if nu_m == 0.0:
+                return D * D / (two_s2 * n)
+            a = abs(D)
+            if a >= n * nu_m:
+                return D * D / (two_s2 * n)
+            return (nu_m * a - n * half) / s2
+
+        # current block: lower hull from the newest vertex back while edges rise
+        lj, lp = self._lj, self._lp
+        t = len(lj) - 1
+        while True:
+            j = lj[t]
+            D = P - lp[t]
+            v = value(D, k1 - j)
+            if v > best or (v == best and j > bj):
+                best, bj, bD = v, j, D
+            if t == 0 or not lp[t] > lp[t - 1]:
+                break
+            t -= 1
+        uj, up = self._uj, self._up
+        t = len(uj) - 1
+        while True:
+            j = uj[t]
+            D = P - up[t]
+            v = value(D, k1 - j)
+            if v > best or (v == best and j > bj):
+                best, bj, bD = v, j, D
+            if t == 0 or not up[t] < up[t - 1]:
+                break
+            t -= 1
+        # previous block: suffix hulls from the oldest onset still in the window
+        if M is not None and self._prev_p:
+            start = k1 - M - self._prev_start   # offset of onset k - M + 1
+            pp = self._prev_p
+            if 0 <= start < len(pp):
+                base = self._prev_start
+                for links, rising in ((self._prev_nl, True), (self._prev_nu, False)):
+                    t = start
+                    while t != -1:
+                        nt = links[t]
+                        if nt == -1 or ((pp[nt] > pp[t]) if rising else (pp[nt] < pp[t])):
+                            j = base + t
+                            D = P - pp[t]
+                            v = value(D, k1 - j)
+                            if v > best or (v == best and j > bj):
+                                best, bj, bD = v, j, D
+                        t = nt
+        return best, bj, bD
+
+    def update(self, x_k: float) -> Alarm | None:
+        """Process one sample; return an :class:`Alarm` if ``g_k >= threshold``.
+
+        Parameters
+        ----------
+        x_k : float
+            The new sample (finite), in the units of the signal.
+        """
+        xv = float(x_k)
+        if not math.isfinite(xv):
+            raise ValueError(f"x_k must be finite, got {x_k!r} at sample {self._k}")
+        g, j, D = self._step(xv - self.mu0)
+        self.statistic = g
+        index = self._k - 1
+        self.onset = j
+        jump = D / (index - j + 1)
+        self.jump = jump
+        if g >= self.threshold:
+            return Alarm(index, j, jump, _sign_of(jump), g)
+        return None
+
+    def __repr__(self) -> str:
+        return (f"GLRDetector(mu0={self.mu0!r}, sigma={self.sigma!r}, "
+                f"threshold={self.threshold!r}, window={self.window!r}, "
+                f"min_jump={self.min_jump!r})")
+
+
+# --------------------------------------------------------------------------- batch
+
+
+def _values(D: np.ndarray, n: np.ndarray, two_s2: float, s2: float, nu_m: float,
+            half: float) -> np.ndarray:
+    """Candidate log-likelihood ratios, the same arithmetic as GLRDetector."""
+    if nu_m == 0.0:
+        return D * D / (two_s2 * n)
+    a = np.abs(D)
+    return np.where(a >= n * nu_m, D * D / (two_s2 * n), (nu_m * a - n * half) / s2)
+
+
+def _glr_windowed(P: np.ndarray, M: int, two_s2: float, s2: float, nu_m: float,
+                  half: float) -> tuple[np.ndarray, np.ndarray]:
+    """Sliding brute force over post-change lengths L = 1..M (O(N M))."""
+    N = P.size - 1
+    best = np.full(N, -np.inf)
+    bestL = np.ones(N, dtype=np.int64)
+    buf = np.empty(N)
+    for L in range(1, min(M, N) + 1):
+        D = np.subtract(P[L:], P[:-L], out=buf[: N + 1 - L])
+        v = _values(D, np.float64(L), two_s2, s2, nu_m, half)
+        seg = best[L - 1:]
+        better = v > seg          # strict: the shortest segment wins ties
+        np.copyto(seg, v, where=better)
+        np.copyto(bestL[L - 1:], L, where=better)
+    onset = np.arange(N) - bestL + 1
+    return best, onset
+
+
+_WINDOW_VECTOR_MAX = 2048   # larger finite windows use the streaming hull
+_BLOCK = 32          # samples per block of the exact batch GLR
+_CHUNK = 8192        # blocks whose own hulls are found together
+_FLAG_MIN_BLOCKS = 64  # below this many blocks the chain takes every point
+_BRUTE_MAX = 256      # up to this many samples the exact GLR is a plain brute force
+_EVAL_SAMPLES = 4096  # samples evaluated together (temporaries stay in cache)
+
+
+def _lower_hull_flags(Y: np.ndarray) -> np.ndarray:
+    """Vertices of the lower hull of each row of Y (points (t, Y[b, t])).
+
+    The monotone chain of :meth:`GLRDetector._push`, run in lockstep over all
+    rows (one numpy step per sample and pop), same arithmetic."""
+    nb, B = Y.shape
+    stk = np.zeros((nb, B), dtype=np.int64)
+    cnt = np.zeros(nb, dtype=np.int64)
+    rows = np.arange(nb)
+    for t in range(B):
+        yt = Y[:, t]
+        act = rows[cnt >= 2]
+        while act.size:
+            c = cnt[act]
+            ia = stk[act, c - 2]
+            ib = stk[act, c - 1]
+            ya = Y[act, ia]
+            yb = Y[act, ib]
+            pop = (yb - ya) * (t - ib) >= (yt[act] - yb) * (ib - ia)
+            act = act[pop]
+            cnt[act] -= 1
+            act = act[cnt[act] >= 2]
+        stk[rows, cnt] = t
+        cnt += 1
+    flags = np.zeros((nb, B), dtype=bool)
+    keep = np.arange(B)[None, :] < cnt[:, None]
+    flags[np.broadcast_to(rows[:, None], (nb, B))[keep], stk[keep]] = True
+    return flags
+
+
+def _block_candidates(y: np.ndarray, nb: int, B: int) -> Iterator[list[int]]:
+    """Candidate onsets before each block (yielded in block order): the rising
+    part of the lower hull and the falling part of the upper hull of the
+    prefix, latest first."""
+    lj: list[int] = []
+    lp: list[float] = []
+    uj: list[int] = []
+    up: list[float] = []
+    yield []
+    full = nb - 1                                  # blocks that precede another block
+    for c0 in range(0, full, _CHUNK):
+        c1 = min(full, c0 + _CHUNK)
+        Y = y[c0 * B: c1 * B].reshape(c1 - c0, B)
+        if c1 - c0 > _FLAG_MIN_BLOCKS:     # prefilter: vertices of each block's own hulls
+            lo_arr = np.flatnonzero(_lower_hull_flags(Y)) + c0 * B
+            up_arr = np.flatnonzero(_lower_hull_flags(-Y)) + c0 * B
+        else:                               # few blocks: the chain alone is cheaper
+            lo_arr = up_arr = np.arange(c0 * B, c1 * B)
+        lo_idx, up_idx = lo_arr.tolist(), up_arr.tolist()
+        lo_y, up_y = y[lo_arr].tolist(), y[up_arr].tolist()
+        ends = np.arange(c0 + 1, c1 + 1) * B
+        lo_cut = np.searchsorted(lo_arr, ends).tolist()
+        up_cut = np.searchsorted(up_arr, ends).tolist()
+        il = iu = 0
+        lpop, lapp, ppop, papp = lj.pop, lj.append, lp.pop, lp.append
+        upop, uapp, qpop, qapp = uj.pop, uj.append, up.pop, up.append
+        for b in range(c1 - c0):
+            for j, p in zip(lo_idx[il: lo_cut[b]], lo_y[il: lo_cut[b]], strict=True):   # lower hull
+                while len(lj) >= 2:
+                    jb = lj[-1]
+                    pb = lp[-1]
+                    if (pb - lp[-2]) * (j - jb) >= (p - pb) * (jb - lj[-2]):
+                        lpop()
+                        ppop()
+                    else:
+                        break
+                lapp(j)
+                papp(p)
+            il = lo_cut[b]
+            for j, p in zip(up_idx[iu: up_cut[b]], up_y[iu: up_cut[b]], strict=True):   # upper hull
+                while len(uj) >= 2:
+                    jb = uj[-1]
+                    pb = up[-1]
+                    if (pb - up[-2]) * (j - jb) <= (p - pb) * (jb - uj[-2]):
+                        upop()
+                        qpop()
+                    else:
+                        break
+                uapp(j)
+                qapp(p)
+            iu = up_cut[b]
+            t = len(lj) - 1
+            while t > 0 and lp[t] > lp[t - 1]:
+                t -= 1
+            v = len(uj) - 1
+            while v > 0 and up[v] < up[v - 1]:
+                v -= 1
+            yield sorted(lj[t:] + uj[v:], reverse=True)
+
+
+def _glr_exact(P: np.ndarray, two_s2: float, s2: float, nu_m: float,
+               half: float) -> tuple[np.ndarray, np.ndarray]:
+    """Exact GLR over all onsets, vectorised over blocks of samples.
+
+    For the samples ``k`` of block ``b`` (``k = bB .. bB + B - 1``) the onsets
+    are (i) ``j`` in the same block, all evaluated, and (ii) ``j < bB``, of
+    which only the rising part of the lower hull and the falling part of the
+    upper hull of the prefix ``(j, P_j), j < bB`` can maximise (module notes).
+    The prefix hulls at block boundaries come from a monotone chain run over
+    the vertices of each block's own hulls.
+    """
+    N = P.size - 1
+    B = _BLOCK
+    nb = -(-N // B)
+    y = P[:N]
+    # ---- prefix hulls at block boundaries -> candidate onsets per block
+    cands = _block_candidates(y, nb, B)        # generator: memory O(chunk)
+    # ---- evaluate block by block (chunks of blocks that fit in cache)
+    stat = np.empty(nb * B)
+    onset = np.empty(nb * B, dtype=np.int64)
+    Pk = np.zeros(nb * B + 1)
+    Pk[: N + 1] = P
+    Q = Pk[1:].reshape(nb, B)            # Q[b, t] = P[bB + t + 1]   (current sums)
+    Yb = Pk[:-1].reshape(nb, B)          # Yb[b, t] = P[bB + t]      (onset points)
+    kf = np.arange(1, nb * B + 1, dtype=float).reshape(nb, B)   # k + 1
+    step = max(1, _EVAL_SAMPLES // B)
+    for c0 in range(0, nb, step):
+        c1 = min(nb, c0 + step)
+        q = Q[c0:c1]
+        yb = Yb[c0:c1]
+        # (i) onsets in the same block: L = k - j + 1 = 1..t+1
+        best = np.full(q.shape, -np.inf)
+        bestL = np.ones(q.shape, dtype=np.int64)
+        for L in range(1, B + 1):
+            D = q[:, L - 1:] - yb[:, : B - L + 1]
+            v = _values(D, np.float64(L), two_s2, s2, nu_m, half)
+            seg = best[:, L - 1:]
+            better = v > seg
+            np.copyto(seg, v, where=better)
+            np.copyto(bestL[:, L - 1:], L, where=better)
+        kb = kf[c0:c1]
+        bj = (kb - bestL).astype(np.int64)
+        # (ii) hull candidates before the block, latest first; rows padded with
+        # their own first candidate (a duplicate changes neither max nor argmax)
+        rows = list(itertools.islice(cands, c1 - c0))
+        width = max(map(len, rows))
+        if width:
+            J = np.empty((c1 - c0, width), dtype=np.int64)
+            for i, cb in enumerate(rows):
+                if cb:
+                    J[i, : len(cb)] = cb
+                    J[i, len(cb):] = cb[0]
+                else:                    # block 0: nothing before it; j = 0 is harmless
+                    J[i] = 0
+            D = q[:, :, None] - P[J][:, None, :]
+            n = kb[:, :, None] - J.astype(float)[:, None, :]
+            v = _values(D, n, two_s2, s2, nu_m, half)
+            a = np.argmax(v, axis=2)                         # first = latest onset
+            cv = np.take_along_axis(v, a[:, :, None], axis=2)[:, :, 0]
+            cj = np.take_along_axis(J, a, axis=1)
+            win = cv > best
+            np.copyto(best, cv, where=win)
+            np.copyto(bj, cj, where=win)
+        stat[c0 * B: c1 * B] = best.ravel()
+        onset[c0 * B: c1 * B] = bj.ravel()
+    return stat[:N], onset[:N]
+
+
+def _glr_loop(r: np.ndarray, det: GLRDetector) -> tuple[np.ndarray, np.ndarray]:
+    N = r.size
+    stat = np.empty(N)
+    onset = np.empty(N, dtype=np.int64)
+    step = det._step
+    for k, rk in enumerate(r.tolist()):
+        g, j, _ = step(rk)
+        stat[k] = g
+        onset[k] = j
+    return stat, onset
+
+
+def glr(x: np.ndarray, mu0: float, sigma: float, threshold: float,
+        window: int | None = None, min_jump: float = 0.0) -> GLRResult:
+    """Generalized likelihood ratio test for a change in mean, on a whole signal.
+
+    Parameters
+    ----------
+    x : array_like, shape (N,)
+        The signal (finite), e.g. a residual or a filtered measurement.
+    mu0 : float
+        Known pre-change mean, units of ``x``.
+    sigma : float
+        Known noise standard deviation (> 0), units of ``x``; use the long-run
+        value for filtered (correlated) noise.
+    threshold : float
+        Threshold ``h`` (> 0) on ``g_k`` (a log-likelihood ratio).
+    window : int or None
+        Largest post-change length ``k - j + 1`` in samples (None: all, the
+        exact GLR).
+    min_jump : float
+        Smallest ``|jump|`` looked for (>= 0), units of ``x``.
+
+    Returns
+    -------
+    GLRResult
+        ``statistic`` g_k for every sample, ``alarm``, ``onset``, ``jump``,
+        ``sign`` and the per-sample ``argmax`` onset.
+
+    Notes
+    -----
+    ``g_k = max_j (C_k - C_{j-1})**2 / (2 sigma**2 (k - j + 1))`` with ``C`` the
+    cumulative sum of ``x - mu0`` (Basseville & Nikiforov 1993, Sec. 2.4.3).
+    Cost: a finite ``window <= 2048`` is a vectorised sliding brute force,
+    O(N window); a longer finite window runs the hull detector sample by
+    sample; the exact GLR evaluates, per block of 32 samples, the onsets in
+    the block and the O(log N) hull candidates before it (about 1e6
+    samples/s).  Ties go to the latest onset.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> x = np.r_[np.zeros(30), np.full(10, -2.0)]
+    >>> r = glr(x, mu0=0.0, sigma=1.0, threshold=8.0, window=20)
+    >>> r.alarm, r.onset, r.jump, str(r.sign), float(r.statistic[r.alarm])
+    (33, 30, -2.0, '-', 8.0)
+    """
+    arr = _check_x(x)
+    det = GLRDetector(mu0, sigma, threshold, window, min_jump)
+    r = arr - det.mu0
+    N = r.size
+    M = det.window
+    args = (det._two_s2, det._s2, det.min_jump, det._half_nu2)
+    if M is not None and M < N and M > _WINDOW_VECTOR_MAX:
+        stat, onset = _glr_loop(r, det)          # O(N log M) hull, one sample at a time
+    else:
+        P = np.concatenate(([0.0], np.cumsum(r)))
+        if M is not None and M < N:
+            stat, onset = _glr_windowed(P, M, *args)
+        elif N <= _BRUTE_MAX:
+            stat, onset = _glr_windowed(P, N, *args)
+        else:
+            stat, onset = _glr_exact(P, *args)
+    return _result(stat, onset, r, det.threshold)
+
+
+def _result(stat: np.ndarray, onset: np.ndarray, r: np.ndarray, h: float) -> GLRResult:
+    hit = np.flatnonzero(stat >= h)
+    if hit.size == 0:
+        return GLRResult(stat, None, None, None, Sym.ZERO, h, onset)
+    k = int(hit[0])
+    j = int(onset[k])
+    P = np.cumsum(r[: k + 1])
+    Pj = P[j - 1] if j > 0 else 0.0
+    jump = float((P[k] - Pj) / (k - j + 1))
+    return GLRResult(stat, k, j, jump, _sign_of(jump), h, onset)
+
+
+# --------------------------------------------------------------------------- CUSUM
+
+
+def cusum(x: np.ndarray, mu0: float, jump: float, sigma: float,
+          threshold: float) -> GLRResult:
+    """Two-sided Page CUSUM for a mean change of known size ``|jump|``.
+
+    Parameters
+    ----------
+    x : array_like, shape (N,)
+        The signal (finite).
+    mu0 : float
+        Known pre-change mean, units of ``x``.
+    jump : float
+        Size of the change looked for (its absolute value is used, > 0).
+    sigma : float
+        Noise standard deviation (> 0).
+    threshold : float
+        Threshold ``h`` (> 0) on the cumulative log-likelihood ratio.
+
+    Returns
+    -------
+    GLRResult
+        ``statistic`` = max of the two one-sided CUSUMs; ``onset`` = last reset
+        of the alarming side + 1; ``jump`` = mean of ``x - mu0`` over
+        ``onset .. alarm``; ``sign`` = side that alarmed (``+`` wins a tie).
+
+    Notes
+    -----
+    Page (1954); Basseville & Nikiforov (1993), Sec. 2.2:
+    ``s_k = (nu / sigma**2) (r_k - nu / 2)``, ``g_k = max(0, g_{k-1} + s_k)``,
+    computed in the equivalent batch form ``g_k = S_k - min_{0<=j<=k} S_j``
+    with ``S`` the cumulative sum of ``s`` and ``S_0 = 0``; the lower side uses
+    ``-r``.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> x = np.r_[np.zeros(20), np.ones(10)]
+    >>> c = cusum(x, mu0=0.0, jump=1.0, sigma=1.0, threshold=4.0)
+    >>> c.alarm, c.onset, str(c.sign), float(c.statistic[c.alarm])
+    (27, 20, '+', 4.0)
+    """
+    arr = _check_x(x)
+    mu0 = _check_real(mu0, "mu0")
+    nu = abs(_check_real(jump, "jump"))
+    if nu == 0:
+        raise ValueError("jump must be non-zero (the known change size)")
+    sigma = _check_real(sigma, "sigma", positive=True)
+    h = _check_real(threshold, "threshold", positive=True)
+    r = arr - mu0
+    c = nu / (sigma * sigma)
+    half = nu / 2.0
+    N = r.size
+    idx = np.arange(1, N + 1)
+    sides = []
+    for rr in (r, -r):
+        S = np.cumsum(c * (rr - half))
+        m = np.minimum(np.minimum.accumulate(S), 0.0)
+        g = S - m
+        # last index (1-based in S with S_0 = 0) where S attains its running min
+        at_min = np.where(S <= m, idx, 0)
+        last = np.maximum.accumulate(at_min)
+        sides.append((g, last))
+    (gp, lp), (gm, lm) = sides
+    stat = np.maximum(gp, gm)
+    plus = gp >= gm
+    onset = np.where(plus, lp, lm)
+    hit = np.flatnonzero(stat >= h)
+    if hit.size == 0:
+        return GLRResult(stat, None, None, None, Sym.ZERO, h, onset)
+    k = int(hit[0])
+    j = int(onset[k])
+    jhat = float(np.sum(r[j: k + 1]) / (k - j + 1))
+    return GLRResult(stat, k, j, jhat, Sym.PLUS if plus[k] else Sym.MINUS, h, onset)
