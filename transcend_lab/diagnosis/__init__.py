@@ -1,1 +1,2 @@
-"""diagnosis stage."""
+"""diagnosis stage: hypotheses (backward), signatures (forward), refinement, engine,
+diagnosability."""

@@ -1,0 +1,179 @@
+"""The cooling system's diagnosis model: structure, oracle from cooling_model.md 4.3,
+time-scale choice, and the physics check against the testbed's first deviations."""
+
+from pathlib import Path
+
+import pandas as pd
+import pytest
+
+import transcend_lab as tl
+from transcend_lab.model.cooling import FAULT_PARAMETERS, TIME_CONSTANTS
+from transcend_lab.model.tcg import TemporalCausalGraph
+
+# cooling_model.md Sec. 4.3, EDGES_HYBRID (hand list; only Chose_lo instantaneous)
+J = None
+HAND = [
+    ("Q_ro", "f_leak", 1, J), ("Q_e", "f_leak", -1, J), ("f_leak", "P2", 1, "Rleak"),
+    ("P_top", "e_Iro", 1, J), ("P2", "e_Iro", -1, J), ("e_Rrad", "e_Iro", -1, J),
+    ("e_Iro", "Q_ro", 1, "1/Irad_out"), ("Q_ro", "e_Rrad", 1, "Rrad"),
+    ("Q_e", "f_Ctop", 1, J), ("Q_ro", "f_Ctop", -1, J), ("f_lrad", "f_Ctop", -1, J),
+    ("f_Ctop", "P_top", 1, "1/Crad"), ("P_top", "f_lrad", 1, "1/Rleak_rad"),
+    ("P2", "e_Ie", 1, J), ("e_H", "e_Ie", 1, J), ("e_Rpump", "e_Ie", -1, J),
+    ("e_Rhlo", "e_Ie", -1, J), ("e_Rblock", "e_Ie", -1, J), ("e_Rth", "e_Ie", -1, J),
+    ("P1", "e_Ie", -1, J), ("e_Ie", "Q_e", 1, "1/Ipump"),
+    ("Q_e", "e_Rpump", 1, J), ("Q_e", "e_Rhlo", 1, "Rhose_lo"),
+    ("Q_e", "e_Rblock", 1, "Rblock"), ("Q_e", "e_Rth", 1, "Rthermo"),
+    ("Q_e", "e_Ruh", 1, "Rhose_up"), ("P_top", "P1", 1, J), ("e_Ruh", "P1", 1, J),
+    ("T_wax", "e_Rth", -1, J),
+    ("q_in", "T_m", 1, "1/Cm"), ("q_j", "T_m", -1, "1/Cm"), ("q_me", "T_m", -1, "1/Cm"),
+    ("T_m", "q_j", 1, J), ("T_b", "q_j", -1, J), ("T_m", "q_me", 1, J),
+    ("q_j", "T_b", 1, "1/Cb"), ("q_adv_b", "T_b", 1, "1/Cb"),
+    ("Q_e", "q_adv_b", -1, J), ("T_r", "q_adv_b", 1, J), ("T_b", "q_adv_b", -1, J),
+    ("q_adv_th", "T_th", 1, "1/Cth"), ("q_thl", "T_th", -1, "1/Cth"),
+    ("Q_e", "q_adv_th", 1, J), ("T_b", "q_adv_th", 1, J), ("T_th", "q_adv_th", -1, J),
+    ("T_th", "q_thl", 1, J), ("q_adv_r", "T_r", 1, "1/Cr"), ("q_rej", "T_r", -1, "1/Cr"),
+    ("Q_e", "q_adv_r", 1, J), ("T_th", "q_adv_r", 1, J), ("T_r", "q_adv_r", -1, J),
+    ("T_r", "q_rej", 1, "Grad"),
+    # the wax lag tau dT_wax/dt = T_b - T_wax written out (the note's single edge
+    # T_b -> T_wax omits the lag's own feedback)
+    ("T_b", "q_wax", 1, J), ("T_wax", "q_wax", -1, J), ("q_wax", "T_wax", 1, "1/tau_wax"),
+    # upper-hose leak source (note: 'Rleak_up-: P1 - and f_lup +' through these edges)
+    ("f_lup", "f_Ctop", -1, J), ("f_lup", "e_Ruh", -1, J), ("f_lup", "q_adv_r", -1, J),
+    ("T_b", "P_top", 1, J), ("T_th", "P_top", 1, J), ("T_r", "P_top", 1, J),
+]
+
+
+def hand_tcg():
+    """The note's hand list as a TCG: '1/X' labels are dt edges of C/I (or a
+    conductance R), effect -1; 'X' an effort-out R, effect +1; Grad a conductance on a
+    flow-out edge, effect +1.  Hpump acts on the source e_H.  Only the DESIGN.md fault
+    parameters are labelled; the upper-hose leak is the source f_lup (outflow)."""
+    edges = []
+    for u, v, g, lab in HAND:
+        integ = lab is not None and lab.startswith("1/") and lab not in ("1/Rleak_rad",)
+        p = None if lab is None else lab.lstrip("1/").lstrip("/")
+        eff = None
+        if p in FAULT_PARAMETERS:
+            eff = -1 if (lab.startswith("1/")) else 1
+        else:
+            p = None
+        edges.append((u, v, g, integ, p, eff))
+    t = TemporalCausalGraph.from_edges(edges)
+    t.add_parameter("Hpump", "e_H", 1)
+    t.add_parameter("Rleak_up", "f_lup", -1)
+    for m, n in {"T1": "T_th", "T2": "T_b", "P1": "P1", "P2": "P2"}.items():
+        t.add_measurement(m, n)
+    return t
+
+
+def test_bond_graph_matches_hand_list_hybrid():
+    """The bond-graph TCG with only Chose_lo fast and the expansion coupling is the hybrid
+    TCG of cooling_model.md 4.2/4.3: every fault's signatures at T1 T2 P1 P2 agree."""
+    ours = tl.cooling_model(fast=("Chose_lo",), expansion=True)
+    hand = hand_tcg()
+    params = sorted(set(hand.params()) & set(ours.params()))
+    assert len(params) >= 11
+    for f in [tl.Fault(p, d) for p in params for d in "+-"]:
+        a = {m: str(s) for m, s in tl.predict_signatures(ours, f, 3).items()}
+        b = {m: str(s) for m, s in tl.predict_signatures(hand, f, 3).items()}
+        assert a == b, f
+
+
+def test_parameters_measurements_and_fast_elements():
+    t = tl.cooling_model()
+    assert sorted(t.measurements) == ["P1", "P2", "T1", "T2"]
+    assert set(t.params()) == set(FAULT_PARAMETERS) - {"Ipump"}  # Ipump is fast
+    fast = sorted(k for k, tau in TIME_CONSTANTS.items() if tau < 0.02)
+    assert fast == ["Chose_lo", "Ipump"]
+    # Ipump/R_E = 1.1e6 / (2*6.85e10*0.53e-3 + 1.5e7) = 12.6 ms, Irad_out/Rrad = 94 ms
+    assert TIME_CONSTANTS["Ipump"] == pytest.approx(0.0126, abs=2e-4)
+    assert TIME_CONSTANTS["Irad_out"] == pytest.approx(0.0943, abs=1e-3)
+    t.check()
+    assert set(tl.cooling_model(fast=()).params()) == set(FAULT_PARAMETERS)
+    assert sorted(tl.cooling_model(lag=True).measurements.values()) == ["P1", "P2", "T1m", "T2m"]
+    with pytest.raises(ValueError, match="faults"):
+        tl.cooling_model(faults=["Nope"])
+    with pytest.raises(ValueError, match="fast"):
+        tl.cooling_model(fast="some")
+
+
+def jumps(tcg, fault):
+    return {m: s.jump for m, s in tl.predict_signatures(tcg, fault, 2).items()}
+
+
+def test_which_variant_lets_the_large_leak_jump():
+    """Full causality: neither pressure jumps under Rleak- (Chose_lo integrates the leak
+    flow).  Hybrid 4.2 (Chose_lo fast): P2 jumps, P1 does not (its paths cross Ipump's dt
+    edge).  Default (Chose_lo and Ipump fast): both jump, as the monitor sees."""
+    assert not any(jumps(tl.cooling_model(fast=()), "Rleak-").values())
+    j = jumps(tl.cooling_model(fast=("Chose_lo",)), "Rleak-")
+    assert j["P2"] and not j["P1"]
+    j = jumps(tl.cooling_model(), "Rleak-")
+    assert j == {"P1": True, "P2": True, "T1": False, "T2": False}
+
+
+def test_thermocouple_lag_adds_one_order():
+    a = tl.predict_signatures(tl.cooling_model(), "Rleak-", 3)
+    b = tl.predict_signatures(tl.cooling_model(lag=True), "Rleak-", 3)
+    assert str(a["T2"])[:3] == "0+-" and str(b["T2"])[:3] == "00+"
+    assert str(a["P2"]) == str(b["P2"])
+
+
+REF = Path(__file__).parent / "reference" / "first_deviations.csv"
+
+#: (fault, sensor) -> why the earliest simulated deviation has the other sign.
+EXPLAINED = {
+    # T1 = housing temperature.  Less flow first cools the housing (less advected heat,
+    # proportional to T_b - T_th = 0.16 K), but the block coolant T_b heats up (driven by
+    # T_m - T_b = 4.6 K) and the housing follows; the first-order '-' is far below the
+    # 0.01 K tolerance before the second-order '+' takes over.  Same mechanism for the
+    # other flow-reducing faults, reversed for the stuck-open thermostat.
+    ("Rleak-", "T1"): "tiny order-1 housing cooling masked by the order-2 block heating",
+    ("Rrad+", "T1"): "same as Rleak- at T1",
+    ("Rhose_up+", "T1"): "same as Rleak- at T1",
+    ("Rhose_lo+", "T1"): "same as Rleak- at T1",
+    ("Rblock+", "T1"): "same as Rleak- at T1",
+    ("Rthermo-", "T1"): "reverse of Rleak- at T1",
+    # radiator leak: the warm-up comes from the core uncovering (the 'wet' mode switch
+    # of cooling_model.md 3.5), not in the nominal TCG
+    ("Rleak_rad-", "T2"): "mode switch (core uncovering) outside the nominal TCG",
+    # Rrad+ at P1: the order-1 path (less radiator outflow -> less pump flow -> lower
+    # drop over the small upper-hose resistance) is weak; the air-pocket pressure rise
+    # (order 2) dominates within the first 20 ms sample
+    ("Rrad+", "P1"): "weak order-1 path through Rhose_up, order-2 air-pocket rise wins",
+    # Irad_out+ at P1: the model has Ipump instantaneous, so Q_e follows the P2 drop at
+    # once and P1 falls over Rhose_up; in the plant Q_e lags 12 ms while the top tank
+    # fills, and P1 first rises by 0.8 kPa
+    ("Irad_out+", "P1"): "Ipump taken as instantaneous; in the plant the top tank wins",
+    # fan failure at P2: pressures follow temperatures through the coolant's thermal
+    # expansion, which the default diagnosis model leaves out (expansion=True matches)
+    ("Grad-", "P2"): "thermal-expansion coupling off by default",
+}
+
+
+@pytest.mark.skipif(not REF.exists(), reason="testbed reference not committed yet")
+def test_physics_first_deviation_signs():
+    """For every testbed fault the sign of the earliest noise-free deviation at each sensor
+    matches the lowest-order definite prediction of the default model, except the
+    explained cases (EXPLAINED); Ipump is fast in the default model and is checked on
+    the full-causality model; sensors that never leave the tolerance are not checked."""
+    ref = pd.read_csv(REF, dtype={"sign": str})
+    assert set(ref.columns) >= {"scenario", "fault", "sensor", "sign"}
+    default, full = tl.cooling_model(), tl.cooling_model(fast=())
+    mismatches, checked = set(), 0
+    for r in ref.itertuples():
+        if r.sign == "0":
+            continue
+        tcg = default if r.fault.rstrip("+-") in default.params() else full
+        sig = tl.predict_signatures(tcg, r.fault, 3)[r.sensor]
+        first = next((s.value for s in sig.orders if s.value != "0"), None)
+        if first in (None, "."):
+            continue
+        checked += 1
+        if first != r.sign:
+            mismatches.add((r.fault, r.sensor))
+    assert checked >= 35
+    assert mismatches == set(EXPLAINED)
+    # the expansion coupling restores the fan-failure pressure sign
+    sig = tl.predict_signatures(tl.cooling_model(expansion=True), "Grad-", 3)["P2"]
+    assert sig.first_nonzero()[1].value == "+"

@@ -1,0 +1,62 @@
+"""TemporalCausalGraph: construction, validation, bad input."""
+
+import pytest
+
+from transcend_lab.model.tcg import TemporalCausalGraph
+from transcend_lab.symbols import Fault
+
+
+def test_faults_params_injections():
+    t = TemporalCausalGraph()
+    t.add_edge("f", "p", integrating=True, param="C", effect=-1)
+    t.add_edge("p", "f", gain=-1, param="R", effect=-1)
+    t.add_node("src")
+    t.add_parameter("H", "src", 1)
+    assert t.params() == ["C", "H", "R"]
+    assert t.faults() == sorted(Fault.parse(s) for s in ["C+", "C-", "H+", "H-", "R+", "R-"])
+    assert t.injections("C") == (("p", -1),)
+    assert t.injections("H") == (("src", 1),)
+
+
+@pytest.mark.parametrize("gain", [0, 2, 1.0, True, "+"])
+def test_gain_not_pm1(gain):
+    with pytest.raises(ValueError, match=r"edge 'a' -> 'b'.*gain"):
+        TemporalCausalGraph().add_edge("a", "b", gain=gain)
+
+
+def test_param_without_effect_names_edge():
+    with pytest.raises(ValueError, match=r"edge 'a' -> 'b'.*'R'.*effect"):
+        TemporalCausalGraph().add_edge("a", "b", param="R")
+    with pytest.raises(ValueError, match="effect given without a parameter"):
+        TemporalCausalGraph().add_edge("a", "b", effect=1)
+    with pytest.raises(ValueError, match="effect"):
+        TemporalCausalGraph().add_edge("a", "b", param="R", effect=0)
+
+
+def test_algebraic_loop_names_cycle():
+    t = TemporalCausalGraph()
+    t.add_edge("a", "b")
+    t.add_edge("b", "c", gain=-1)
+    with pytest.raises(ValueError, match=r"algebraic loop a -> b -> c -> a"):
+        t.add_edge("c", "a")
+    t.add_edge("c", "a", integrating=True)  # a state loop is fine
+    with pytest.raises(ValueError, match="algebraic loop"):
+        TemporalCausalGraph.from_edges([("x", "y"), ("y", "x", -1)])
+
+
+def test_unknown_node_and_measurement():
+    t = TemporalCausalGraph.from_edges([("a", "b", 1, False, "R", 1)])
+    with pytest.raises(ValueError, match="unknown node 'zz'"):
+        t.add_measurement("M", "zz")
+    with pytest.raises(ValueError, match="unknown measurement 'M'"):
+        t.measured_node("M")
+    with pytest.raises(ValueError, match="unknown parameter 'Q'"):
+        t.injections("Q")
+    with pytest.raises(ValueError, match="unknown node"):
+        t.add_parameter("H", "nowhere", 1)
+
+
+def test_with_measurements_and_copy():
+    t = TemporalCausalGraph.from_edges([("a", "b"), ("b", "c", -1, True)], ["c"])
+    u = t.with_measurements(["c", "a"])
+    assert u.measurements == {"c": "c", "a": "a"} and t.measurements == {"c": "c"}

@@ -1,0 +1,314 @@
+"""The TRANSCEND diagnosis engine: symbols in, fault candidates out.
+
+:meth:`Transcend.diagnose` runs the fault-isolation loop of Manders et al.
+(2000, Sec. I and IV) on a symbol trace (one row per diagnosis step and
+signal, as produced by :func:`transcend_lab.signal_to_symbol` or written by
+hand):
+
+1. **Hypothesis generation** at the first step with a deviating magnitude:
+   backward propagation from every deviating signal of that step; several
+   signals deviating in the same step intersect their sets.
+2. **Prediction**: each candidate's signature at every measurement
+   (forward propagation to ``order``).
+3. **Refinement** at that step and every later one, per signal, with the rules
+   of :mod:`transcend_lab.diagnosis.refinement` (jump consistency,
+   progressive matching, normal observations never refute).  Signals that
+   start deviating later are refined the same way.
+4. **Suspension**: a signal's transient monitoring stops at the step of its
+   first compensatory, inverse or reverse response (column ``suspended`` of
+   the trace when present, else :func:`transcend_lab.responses.suspension_event`).
+   Refinement ends when every deviating signal is suspended, or after
+   ``horizon`` steps.
+
+Examples
+--------
+>>> import pandas as pd
+>>> import transcend_lab as tl
+>>> trace = pd.DataFrame({'step': [0, 0, 1, 1], 'time': [11.0, 11.0, 12.0, 12.0],
+...     'signal': ['P1', 'P2'] * 2, 'magnitude': ['-'] * 4,
+...     'slope': [None, None, '-', '-'], 'jump': [True, True, False, False]})
+>>> res = tl.Transcend(tl.cooling_model()).diagnose(trace)
+>>> [str(f) for f in res.candidates], res.detected_at
+(['Crad+', 'Irad_out+', 'Rleak-', 'Rleak_up-'], 11.0)
+>>> paper = tl.cooling_model(faults=tl.model.cooling.PAPER_FAULTS)
+>>> [str(f) for f in tl.Transcend(paper).diagnose(trace).candidates]
+['Irad_out+', 'Rleak-']
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any
+
+import pandas as pd
+
+from ..model.tcg import TemporalCausalGraph
+from ..responses import suspension_event
+from ..symbols import Fault, Feature, Signature, Sym
+from .hypotheses import generate_hypotheses
+from .refinement import refine_step
+from .signatures import _check_order, predict_signatures
+
+__all__ = ["Transcend", "DiagnosisResult", "Refutation"]
+
+_REQUIRED = ("step", "time", "signal", "magnitude", "slope", "jump")
+
+
+@dataclass(frozen=True)
+class Refutation:
+    """Why and when a hypothesis was dropped."""
+
+    fault: Fault
+    step: int
+    time: float
+    signal: str
+    reason: str
+
+
+@dataclass(frozen=True)
+class DiagnosisResult:
+    """Outcome of :meth:`Transcend.diagnose`.
+
+    Attributes
+    ----------
+    detected_at : float or None
+        Time (s) of the first alarm: the trace's ``detected_at`` (a
+        :class:`~transcend_lab.monitor.SymbolTrace` attribute) when given, else
+        the time of the first step with a deviation.
+    candidates : list of Fault
+        Sorted candidates when refinement ended.
+    history : pandas.DataFrame
+        Columns ``step``, ``time``, ``candidates`` (list of str after that step).
+    refuted : list of Refutation
+    signatures : dict
+        ``{Fault: {measurement: Signature}}`` for every generated hypothesis.
+    features : dict
+        ``{step: {signal: Feature}}`` of the processed steps.
+    suspended : dict
+        ``{signal: step}`` where transient monitoring of the signal stopped.
+    final_step : int or None
+        The last refinement step.
+    """
+
+    detected_at: float | None
+    candidates: list[Fault]
+    history: pd.DataFrame
+    refuted: list[Refutation] = field(default_factory=list)
+    signatures: dict[Fault, dict[str, Signature]] = field(default_factory=dict)
+    features: dict[int, dict[str, Feature]] = field(default_factory=dict)
+    suspended: dict[str, int] = field(default_factory=dict)
+    final_step: int | None = None
+    measurements: tuple[str, ...] = ()
+    generated: tuple[Fault, ...] = ()
+
+    def table(self, step: int | None = None) -> pd.DataFrame:
+        """The layout of the paper's Fig. 5(c).
+
+        One row ``'observed'`` with the symbols seen at ``step`` (default: the
+        final refinement step; ``'?'`` marks a jump, then magnitude, then
+        slope), then one row per remaining candidate with its signature;
+        columns are the measurements.
+        """
+        if step is None:
+            step = self.final_step
+        if step is None:
+            return pd.DataFrame(columns=list(self.measurements))
+        if step not in self.features:
+            raise ValueError(f"step: no refinement step {step}; steps are {sorted(self.features)}")
+        feats = self.features[step]
+        rows = {"observed": {m: (str(feats[m]) if m in feats else "") for m in self.measurements}}
+        cands = self.history.set_index("step").loc[step, "candidates"]
+        for c in cands:
+            sig = self.signatures[Fault.parse(c)]
+            rows[c] = {m: str(sig[m]) for m in self.measurements}
+        return pd.DataFrame.from_dict(rows, orient="index", columns=list(self.measurements))
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-ready dict: ``detected_at``, ``steps`` (features, candidates),
+        ``candidates``, ``refuted`` (fault, step, time, signal, reason)."""
+        steps = []
+        for _, row in self.history.iterrows():
+            s = int(row["step"])
+            feats = self.features.get(s, {})
+            steps.append({
+                "step": s, "time": float(row["time"]),
+                "features": {m: {"magnitude": f.magnitude.value,
+                                 "slope": None if f.slope is None else f.slope.value,
+                                 "jump": f.jump} for m, f in feats.items()},
+                "candidates": list(row["candidates"]),
+            })
+        return {
+            "detected_at": self.detected_at,
+            "steps": steps,
+            "candidates": [str(c) for c in self.candidates],
+            "refuted": [{"fault": str(r.fault), "step": r.step, "time": r.time,
+                         "signal": r.signal, "reason": r.reason} for r in self.refuted],
+        }
+
+
+def _sym(value: object, column: str, row: int, allow_none: bool) -> Sym | None:
+    if value is None or (isinstance(value, float) and value != value) or value is pd.NA:
+        if allow_none:
+            return None
+        raise ValueError(f"trace: column {column!r}, row {row}: missing symbol")
+    try:
+        s = Sym.parse(str(value) if not isinstance(value, Sym) else value, column)
+    except ValueError:
+        raise ValueError(f"trace: column {column!r}, row {row}: expected '+', '-' or '0', "
+                         f"got {value!r}") from None
+    if s == Sym.UNKNOWN:
+        raise ValueError(f"trace: column {column!r}, row {row}: '.' is not an observation")
+    return s
+
+
+class Transcend:
+    """TRANSCEND fault isolation on a temporal causal graph.
+
+    Parameters
+    ----------
+    tcg : TemporalCausalGraph
+        The diagnosis model (e.g. :func:`transcend_lab.cooling_model`).
+    order : int
+        Highest derivative order of the signatures (the paper's Fig. 5(c)
+        shows order 2; default 3 as in LIPN-97).
+    max_integrations : int, optional
+        Limit of the backward search (None: no limit).
+    strict_jumps : bool
+        A predicted jump that is not seen refutes (default False).  Off by
+        default because the size of a jump scales with the fault: a small leak
+        (Rleak from infinity to a large finite value) makes a jump far below
+        the detection threshold, and the paper's small-leak result is only
+        "less specific" (Manders et al. 2000, Sec. IV), not empty.  An
+        observed '?' that no order-0 change explains always refutes.
+    horizon : int, optional
+        Last step used for refinement (None: the whole trace).
+    """
+
+    def __init__(self, tcg: TemporalCausalGraph, order: int = 3,
+                 max_integrations: int | None = None, strict_jumps: bool = False,
+                 horizon: int | None = None) -> None:
+        if not isinstance(tcg, TemporalCausalGraph):
+            raise TypeError(f"tcg: expected a TemporalCausalGraph, got {type(tcg).__name__}")
+        if not tcg.measurements:
+            raise ValueError("tcg: the model has no measurements")
+        tcg.check()
+        self.tcg = tcg
+        self.order = _check_order(order)
+        self.max_integrations = max_integrations
+        self.strict_jumps = bool(strict_jumps)
+        if horizon is not None and (not isinstance(horizon, int) or horizon < 0):
+            raise ValueError(f"horizon: expected None or an int >= 0, got {horizon!r}")
+        self.horizon = horizon
+
+    def _features(self, trace: pd.DataFrame) -> tuple[dict[int, dict[str, Feature]],
+                                                      dict[int, float], dict[str, int]]:
+        if not isinstance(trace, pd.DataFrame):
+            raise TypeError(f"trace: expected a pandas DataFrame, got {type(trace).__name__}")
+        missing = [c for c in _REQUIRED if c not in trace.columns]
+        if missing:
+            raise ValueError(f"trace: missing column(s) {missing}; need {list(_REQUIRED)}")
+        feats: dict[int, dict[str, Feature]] = {}
+        times: dict[int, float] = {}
+        given_susp: dict[str, int] = {}
+        has_susp = "suspended" in trace.columns
+        for row, r in enumerate(trace.itertuples(index=False)):
+            rd = r._asdict()
+            sig = str(rd["signal"])
+            if sig not in self.tcg.measurements:
+                raise ValueError(f"trace: column 'signal', row {row}: unknown measurement "
+                                 f"{sig!r}; the model measures {sorted(self.tcg.measurements)}")
+            step = int(rd["step"])
+            mag = _sym(rd["magnitude"], "magnitude", row, False)
+            slope = _sym(rd["slope"], "slope", row, True)
+            jump = rd["jump"]
+            if jump is None or jump is pd.NA or (isinstance(jump, float) and jump != jump):
+                jump = False
+            f = Feature(mag, slope, bool(jump))  # type: ignore[arg-type]
+            if sig in feats.setdefault(step, {}):
+                raise ValueError(f"trace: row {row}: signal {sig!r} twice in step {step}")
+            feats[step][sig] = f
+            times[step] = float(rd["time"])
+            if has_susp:
+                v = rd["suspended"]
+                if v is not None and v is not pd.NA and not (isinstance(v, float) and v != v) \
+                        and bool(v):
+                    given_susp[sig] = min(step, given_susp.get(sig, step))
+        if not has_susp:
+            for sig in self.tcg.measurements:
+                steps = sorted(s for s in feats if sig in feats[s])
+                seq = [feats[s][sig] for s in steps]
+                ev = suspension_event(seq)
+                if ev is not None:
+                    given_susp[sig] = steps[ev[0]]
+        return feats, times, given_susp
+
+    def diagnose(self, trace: pd.DataFrame) -> DiagnosisResult:
+        """Isolate the fault behind ``trace``; see the module docstring.
+
+        Raises
+        ------
+        ValueError
+            Missing columns, unknown signal, symbols other than '+', '-', '0'.
+        """
+        feats, times, susp = self._features(trace)
+        meas = tuple(self.tcg.measurements)
+        empty = pd.DataFrame({"step": pd.Series([], dtype=int),
+                              "time": pd.Series([], dtype=float), "candidates": []})
+        steps = sorted(feats)
+        first = next((s for s in steps if any(f.magnitude.is_deviation
+                                              for f in feats[s].values())), None)
+        if first is None:
+            return DiagnosisResult(None, [], empty, measurements=meas, features=feats,
+                                   suspended=susp)
+        # 1. hypothesis generation at the first alarm
+        hyp: set[Fault] | None = None
+        for m, f in feats[first].items():
+            if f.magnitude.is_deviation:
+                h = generate_hypotheses(self.tcg, m, f.magnitude, self.max_integrations)
+                hyp = h if hyp is None else hyp & h
+        assert hyp is not None
+        generated = tuple(sorted(hyp))
+        sigs = {h: predict_signatures(self.tcg, h, self.order) for h in generated}
+        state = {h: {m: sigs[h][m].orders for m in meas} for h in generated}
+        alive = set(generated)
+        refuted: list[Refutation] = []
+        deviated: set[str] = set()
+        rows = []
+        last = first
+        for s in steps:
+            if s < first:
+                continue
+            if self.horizon is not None and s > first + self.horizon:
+                break
+            active = [m for m in meas if m in feats[s] and not (m in susp and s >= susp[m])]
+            for m in active:
+                f = feats[s][m]
+                is_first = f.magnitude.is_deviation and m not in deviated
+                for h in sorted(alive):
+                    st, why = refine_step(sigs[h][m], state[h][m], f, is_first,
+                                          self.strict_jumps)
+                    if why is None:
+                        state[h][m] = st
+                    else:
+                        alive.discard(h)
+                        refuted.append(Refutation(h, s, times[s], m, why))
+                if f.magnitude.is_deviation:
+                    deviated.add(m)
+            rows.append({"step": s, "time": times[s],
+                         "candidates": [str(h) for h in sorted(alive)]})
+            last = s
+            if deviated and all(m in susp and s >= susp[m] for m in deviated):
+                break
+        history = pd.DataFrame(rows, columns=["step", "time", "candidates"])
+        history["step"] = history["step"].astype(int)
+        history["time"] = history["time"].astype(float)
+        detected = getattr(trace, "detected_at", None)
+        if detected is None:
+            detected = trace.attrs.get("detected_at") if hasattr(trace, "attrs") else None
+        if detected is None or detected != detected:
+            detected = times[first]
+        return DiagnosisResult(
+            detected_at=float(detected), candidates=sorted(alive), history=history,
+            refuted=refuted, signatures=sigs,
+            features={s: feats[s] for s in steps if first <= s <= last},
+            suspended=susp, final_step=last, measurements=meas, generated=generated)

@@ -1,0 +1,466 @@
+"""Bond graphs, causality assignment and the temporal causal graph they imply.
+
+A :class:`BondGraph` holds elements (``Se``, ``Sf``, ``R``, ``C``, ``I``,
+``TF``, ``GY``), 0- and 1-junctions and directed bonds (half-arrow = power
+direction).  :meth:`BondGraph.to_tcg` does what TRANSCEND's model builder
+does (Mosterman & Biswas, LIPN-97 Sec. 4; DX-97 Sec. 2):
+
+1. **Sequential causality assignment** (Karnopp's SCAP): sources first, then
+   storage elements in *integral* causality one at a time, each followed by
+   propagation through junctions and two-ports, then the causally indifferent
+   R elements (default: resistance causality, effort out), then any bond left.
+   A storage element forced into derivative causality is a causal conflict
+   and raises ``ValueError`` naming it.
+2. **Variables**: the efforts at a 0-junction are one variable (named by the
+   junction's ``label``), likewise the flows at a 1-junction; other bond
+   variables are named ``e_X`` / ``f_X`` after their element.
+3. **Edges** by the construction rules: junction sums with gains
+   ``-sigma_s * sigma_b`` (sigma = +1 for a bond pointing into the junction);
+   R: ``f -> e`` (param R, effect +1) or ``e -> f`` (effect -1), signs flipped
+   for a parameter given as a conductance; C: ``f -> e`` integrating (effect
+   -1); I: ``e -> f`` integrating (effect -1); TF/GY by their causality;
+   sources are input nodes, a source parameter acts on its node (effect +1).
+4. **Fast storage** (``fast=``): a C or I whose time constant is below what the
+   sensors resolve is taken to zero (Mosterman's parametrized causality): the
+   element is removed and causality is reassigned.  This can create
+   **algebraic loops** among R elements; a loop of a passive network has a
+   negative gain, and by Mason's rule the sign of its solved relation from an
+   entry variable to a loop variable is the qualitative sum of the simple
+   paths between them (all loop determinants are positive).  The loop is
+   replaced by those direct relations; parameters on it act on every loop
+   variable they reach.  A positive-gain loop raises ``ValueError`` naming it.
+5. **Couplings** (:meth:`add_modulation`): signal edges from any variable to
+   the output variable of a modulated element (MR, MSf, a C field's effort).
+
+Examples
+--------
+>>> bg = BondGraph()
+>>> bg.add_element('Sf', 'q_in')
+>>> bg.add_junction('0', 'tank', label='p')
+>>> bg.add_element('C', 'C', param='C')
+>>> bg.add_element('R', 'R', param='R')
+>>> bg.add_bond('q_in', 'tank'); bg.add_bond('tank', 'C'); bg.add_bond('tank', 'R')
+>>> bg.add_sensor('p', 'p')
+>>> t = bg.to_tcg()
+>>> for e in t.edge_list():
+...     print(e)
+('f_C', 'p', 1, True, 'C', -1)
+('f_R', 'f_C', -1, False, None, None)
+('f_q_in', 'f_C', 1, False, None, None)
+('p', 'f_R', 1, False, 'R', -1)
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable
+from dataclasses import dataclass
+
+import networkx as nx
+
+from .tcg import TemporalCausalGraph
+
+__all__ = ["BondGraph", "Element", "Bond"]
+
+_ELEMENTS = ("Se", "Sf", "R", "C", "I", "TF", "GY")
+_ONE_PORT = ("Se", "Sf", "R", "C", "I")
+
+
+@dataclass(frozen=True)
+class Element:
+    """A bond-graph element or junction (kind ``'0'``/``'1'`` for junctions)."""
+
+    name: str
+    kind: str
+    param: str | None = None
+    conductance: bool = False
+    label: str | None = None
+
+
+@dataclass(frozen=True)
+class Bond:
+    """A power bond from ``tail`` to ``head``."""
+
+    name: str
+    tail: str
+    head: str
+
+
+class BondGraph:
+    """A bond graph to be turned into a temporal causal graph; see the module docstring."""
+
+    def __init__(self) -> None:
+        self.elements: dict[str, Element] = {}
+        self.bonds: list[Bond] = []
+        self.modulations: list[tuple[str, str, int]] = []
+        self.sensors: dict[str, str] = {}
+        self.parameters: list[tuple[str, str, int]] = []
+
+    # -- building -------------------------------------------------------------------
+    def add_element(self, kind: str, name: str, param: str | None = None,
+                    conductance: bool = False) -> None:
+        """Add an element; ``param`` names its fault parameter (None: not a fault
+        candidate); ``conductance=True`` if ``param`` is 1/R (heat conductance)."""
+        if kind not in _ELEMENTS:
+            raise ValueError(f"kind: expected one of {_ELEMENTS}, got {kind!r}")
+        self._new(name)
+        self.elements[name] = Element(name, kind, param, conductance)
+
+    def add_junction(self, kind: str, name: str, label: str | None = None) -> None:
+        """Add a 0- or 1-junction; ``label`` names its common effort (0) or flow (1)."""
+        if kind not in ("0", "1"):
+            raise ValueError(f"kind: expected '0' or '1', got {kind!r}")
+        self._new(name)
+        self.elements[name] = Element(name, kind, label=label or name)
+
+    def _new(self, name: str) -> None:
+        if not isinstance(name, str) or not name:
+            raise ValueError(f"name: expected a non-empty string, got {name!r}")
+        if name in self.elements:
+            raise ValueError(f"name: {name!r} already exists")
+
+    def add_bond(self, tail: str, head: str, name: str | None = None) -> None:
+        """Bond with power from ``tail`` to ``head``.  Bonds point into R, C and I
+        and out of sources."""
+        for n in (tail, head):
+            if n not in self.elements:
+                raise ValueError(f"bond {tail!r} -> {head!r}: unknown element {n!r}")
+        t, h = self.elements[tail], self.elements[head]
+        if h.kind in ("Se", "Sf"):
+            raise ValueError(f"bond {tail!r} -> {head!r}: bonds point out of sources")
+        if t.kind in ("R", "C", "I"):
+            raise ValueError(f"bond {tail!r} -> {head!r}: bonds point into {t.kind} elements")
+        self.bonds.append(Bond(name or f"b{len(self.bonds)}", tail, head))
+
+    def add_modulation(self, variable: str, element: str, gain: int) -> None:
+        """Signal edge from TCG variable ``variable`` to ``element``'s output variable."""
+        if element not in self.elements:
+            raise ValueError(f"element: unknown element {element!r}")
+        if gain not in (1, -1) or isinstance(gain, bool):
+            raise ValueError(f"gain: expected the int +1 or -1, got {gain!r}")
+        self.modulations.append((variable, element, gain))
+
+    def add_sensor(self, name: str, variable: str) -> None:
+        """Measure TCG variable ``variable`` under ``name``."""
+        self.sensors[name] = variable
+
+    # -- causality ------------------------------------------------------------------
+    def _bonds_of(self, active: dict[str, Element], bonds: list[Bond]) -> dict[str, list[Bond]]:
+        out: dict[str, list[Bond]] = {n: [] for n in active}
+        for b in bonds:
+            out[b.tail].append(b)
+            out[b.head].append(b)
+        return out
+
+    def assign_causality(self, fast: Iterable[str] = ()) -> dict[str, str]:
+        """Causality of every bond: ``{bond name: element that receives the effort}``.
+
+        Raises
+        ------
+        ValueError
+            For a storage element in derivative causality (causal conflict), a
+            junction over-constrained, or an element with the wrong number of bonds.
+        """
+        fast = set(fast)
+        for f in fast:
+            if f not in self.elements or self.elements[f].kind not in ("C", "I"):
+                raise ValueError(f"fast: {f!r} is not a C or I element of the bond graph")
+        active = {n: e for n, e in self.elements.items() if n not in fast}
+        bonds = [b for b in self.bonds if b.tail in active and b.head in active]
+        of = self._bonds_of(active, bonds)
+        for n, e in active.items():
+            want = 1 if e.kind in _ONE_PORT else 2 if e.kind in ("TF", "GY") else None
+            if want is not None and len(of[n]) != want:
+                raise ValueError(f"element {n!r} ({e.kind}) needs {want} bond(s), has {len(of[n])}")
+        eto: dict[str, str] = {}  # bond -> element receiving effort
+
+        def other(b: Bond, n: str) -> str:
+            return b.head if b.tail == n else b.tail
+
+        def setc(b: Bond, receiver: str, why: str) -> None:
+            if b.name in eto:
+                if eto[b.name] != receiver:
+                    raise ValueError(f"causal conflict on bond {b.tail}->{b.head}: {why}")
+                return
+            eto[b.name] = receiver
+            queue.append(b)
+
+        queue: list[Bond] = []
+
+        def propagate() -> None:
+            while queue:
+                b = queue.pop()
+                for n in (b.tail, b.head):
+                    e = active[n]
+                    bs = of[n]
+                    if e.kind == "0":
+                        into = [x for x in bs if eto.get(x.name) == n]
+                        unset = [x for x in bs if x.name not in eto]
+                        if len(into) > 1:
+                            raise ValueError(f"causal conflict at 0-junction {n!r}: efforts "
+                                             f"imposed by {[other(x, n) for x in into]}")
+                        if into:
+                            for x in unset:
+                                setc(x, other(x, n), f"0-junction {n}")
+                        elif len(unset) == 1:
+                            setc(unset[0], n, f"0-junction {n}")
+                        elif not unset:
+                            raise ValueError(f"causal conflict at 0-junction {n!r}: no bond "
+                                             "imposes its effort")
+                    elif e.kind == "1":
+                        strong = [x for x in bs if x.name in eto and eto[x.name] != n]
+                        unset = [x for x in bs if x.name not in eto]
+                        if len(strong) > 1:
+                            raise ValueError(f"causal conflict at 1-junction {n!r}: flows "
+                                             f"imposed by {[other(x, n) for x in strong]}")
+                        if strong:
+                            for x in unset:
+                                setc(x, n, f"1-junction {n}")
+                        elif len(unset) == 1:
+                            setc(unset[0], other(unset[0], n), f"1-junction {n}")
+                        elif not unset:
+                            raise ValueError(f"causal conflict at 1-junction {n!r}: no bond "
+                                             "imposes its flow")
+                    elif e.kind in ("TF", "GY"):
+                        b1, b2 = bs
+                        for x, y in ((b1, b2), (b2, b1)):
+                            if x.name in eto and y.name not in eto:
+                                x_in = eto[x.name] == n
+                                y_in = (not x_in) if e.kind == "TF" else x_in
+                                setc(y, n if y_in else other(y, n), f"{e.kind} {n}")
+
+        for n, e in active.items():
+            if e.kind == "Se":
+                setc(of[n][0], other(of[n][0], n), f"Se {n}")
+            elif e.kind == "Sf":
+                setc(of[n][0], n, f"Sf {n}")
+        propagate()
+        for n, e in active.items():
+            if e.kind in ("C", "I"):
+                b = of[n][0]
+                want = other(b, n) if e.kind == "C" else n
+                if b.name in eto and eto[b.name] != want:
+                    raise ValueError(f"causal conflict: {e.kind}:{n} is forced into derivative "
+                                     "causality (declare it fast or change the model)")
+                setc(b, want, f"{e.kind} {n}")
+                propagate()
+        for n, e in active.items():
+            if e.kind == "R" and of[n][0].name not in eto:
+                setc(of[n][0], other(of[n][0], n), f"R {n}")
+                propagate()
+        for b in bonds:
+            if b.name not in eto:
+                setc(b, b.head, "indifferent bond")
+                propagate()
+        return eto
+
+    # -- TCG ---------------------------------------------------------------------------
+    def to_tcg(self, fast: Iterable[str] = ()) -> TemporalCausalGraph:
+        """Assign causality (with ``fast`` storage elements removed) and build the TCG."""
+        fast = set(fast)
+        eto = self.assign_causality(fast)
+        active = {n: e for n, e in self.elements.items() if n not in fast}
+        bonds = [b for b in self.bonds if b.tail in active and b.head in active]
+        of = self._bonds_of(active, bonds)
+        # variable naming with union-find
+        parent: dict[tuple[str, str], tuple[str, str]] = {}
+
+        def find(x: tuple[str, str]) -> tuple[str, str]:
+            parent.setdefault(x, x)
+            while parent[x] != x:
+                parent[x] = parent[parent[x]]
+                x = parent[x]
+            return x
+
+        def union(a: tuple[str, str], b: tuple[str, str]) -> None:
+            parent[find(a)] = find(b)
+
+        for n, e in active.items():
+            if e.kind in ("0", "1"):
+                var = "e" if e.kind == "0" else "f"
+                for x in of[n][1:]:
+                    union((of[n][0].name, var), (x.name, var))
+        names: dict[tuple[str, str], str] = {}
+        for n, e in active.items():  # junction labels first
+            if e.kind in ("0", "1") and of[n]:
+                var = "e" if e.kind == "0" else "f"
+                names.setdefault(find((of[n][0].name, var)), e.label or n)
+        for n, e in active.items():
+            if e.kind in _ONE_PORT:
+                for var in ("e", "f"):
+                    names.setdefault(find((of[n][0].name, var)), f"{var}_{n}")
+        for b in bonds:
+            for var in ("e", "f"):
+                names.setdefault(find((b.name, var)), f"{var}_{b.name}")
+
+        def v(b: Bond, var: str) -> str:
+            return names[find((b.name, var))]
+
+        edges: list[tuple[str, str, int, bool, str | None, int | None]] = []
+        node_params: list[tuple[str, str, int]] = []
+        sources: list[str] = []
+        outputs: dict[str, str] = {}
+        for n, e in active.items():
+            bs = of[n]
+            if e.kind == "0":
+                s = next(x for x in bs if eto[x.name] == n)
+                sig = {x.name: (1 if x.head == n else -1) for x in bs}
+                for x in bs:
+                    if x is not s:
+                        edges.append((v(x, "f"), v(s, "f"), -sig[s.name] * sig[x.name], False,
+                                      None, None))
+            elif e.kind == "1":
+                s = next(x for x in bs if eto[x.name] != n)
+                sig = {x.name: (1 if x.head == n else -1) for x in bs}
+                for x in bs:
+                    if x is not s:
+                        edges.append((v(x, "e"), v(s, "e"), -sig[s.name] * sig[x.name], False,
+                                      None, None))
+            elif e.kind in ("Se", "Sf"):
+                out = v(bs[0], "e" if e.kind == "Se" else "f")
+                outputs[n] = out
+                sources.append(out)
+                if e.param:
+                    node_params.append((e.param, out, 1))
+            elif e.kind == "R":
+                b = bs[0]
+                eff = 1 if not e.conductance else -1
+                if eto[b.name] != n:  # R imposes effort: e = R f
+                    edges.append((v(b, "f"), v(b, "e"), 1, False, e.param,
+                                  eff if e.param else None))
+                    outputs[n] = v(b, "e")
+                else:  # f = e / R
+                    edges.append((v(b, "e"), v(b, "f"), 1, False, e.param,
+                                  -eff if e.param else None))
+                    outputs[n] = v(b, "f")
+            elif e.kind == "C":
+                b = bs[0]
+                edges.append((v(b, "f"), v(b, "e"), 1, True, e.param, -1 if e.param else None))
+                outputs[n] = v(b, "e")
+            elif e.kind == "I":
+                b = bs[0]
+                edges.append((v(b, "e"), v(b, "f"), 1, True, e.param, -1 if e.param else None))
+                outputs[n] = v(b, "f")
+            elif e.kind in ("TF", "GY"):
+                b1, b2 = (bs if bs[0].head == n else bs[::-1])
+                p = e.param
+                if e.kind == "TF":  # e1 = n e2, f2 = n f1
+                    if eto[b2.name] == n:
+                        edges += [(v(b2, "e"), v(b1, "e"), 1, False, p, 1 if p else None),
+                                  (v(b1, "f"), v(b2, "f"), 1, False, p, 1 if p else None)]
+                    else:
+                        edges += [(v(b1, "e"), v(b2, "e"), 1, False, p, -1 if p else None),
+                                  (v(b2, "f"), v(b1, "f"), 1, False, p, -1 if p else None)]
+                else:  # e1 = r f2, e2 = r f1
+                    if eto[b1.name] != n:
+                        edges += [(v(b2, "f"), v(b1, "e"), 1, False, p, 1 if p else None),
+                                  (v(b1, "f"), v(b2, "e"), 1, False, p, 1 if p else None)]
+                    else:
+                        edges += [(v(b1, "e"), v(b2, "f"), 1, False, p, -1 if p else None),
+                                  (v(b2, "e"), v(b1, "f"), 1, False, p, -1 if p else None)]
+        allnodes = set(names.values())
+        for var, el, gain in self.modulations:
+            if el in fast:
+                continue
+            if var not in allnodes:
+                raise ValueError(f"modulation: unknown variable {var!r}")
+            edges.append((var, outputs[el], gain, False, None, None))
+        edges, node_params = _resolve_algebraic_loops(edges, node_params)
+        tcg = TemporalCausalGraph()
+        for n in sorted(allnodes):
+            tcg.add_node(n)
+        merged: dict[tuple[str, str], list] = {}
+        for u, w, g, integ, p, eff in edges:
+            key = (u, w)
+            if key in merged:
+                old = merged[key]
+                if old[1] != integ or old[2] != p or old[0] != g:
+                    raise ValueError(f"bond graph gives two different relations {u!r} -> {w!r}")
+                continue
+            merged[key] = [g, integ, p, eff]
+        for (u, w), (g, integ, p, eff) in merged.items():
+            tcg._add_edge_unchecked(u, w, g, integ, p, eff)
+        tcg.check()
+        for p, node, eff in node_params:
+            tcg.add_parameter(p, node, eff)
+        for name, var in self.sensors.items():
+            if var not in tcg.graph:
+                raise ValueError(f"sensor {name!r}: unknown variable {var!r}")
+            tcg.add_measurement(name, var)
+        return tcg
+
+
+def _resolve_algebraic_loops(edges: list, node_params: list) -> tuple[list, list]:
+    """Replace each algebraic loop by its solved signed relations (see module docstring)."""
+    g = nx.DiGraph()
+    for u, w, gain, integ, _p, _eff in edges:
+        if not integ:
+            g.add_edge(u, w, gain=gain)
+    sccs = [c for c in nx.strongly_connected_components(g) if len(c) > 1]
+    if not sccs:
+        return edges, node_params
+    for comp in sccs:
+        sub = g.subgraph(comp)
+        for cyc in nx.simple_cycles(sub):
+            gain = 1
+            for a, b in zip(cyc, cyc[1:] + cyc[:1], strict=True):
+                gain *= sub[a][b]["gain"]
+            if gain > 0:
+                raise ValueError("algebraic loop with positive gain (not a passive network): "
+                                 + " -> ".join(cyc + cyc[:1]))
+        sign: dict[tuple[str, str], int] = {}
+        for a in comp:
+            sign[(a, a)] = 1
+            for b in comp:
+                if a == b:
+                    continue
+                tot = 0
+                for path in nx.all_simple_paths(sub, a, b):
+                    s = 1
+                    for x, y in zip(path, path[1:], strict=False):
+                        s *= sub[x][y]["gain"]
+                    if tot not in (0, s):
+                        raise ValueError(f"algebraic loop through {sorted(comp)}: the relation "
+                                         f"{a!r} -> {b!r} has paths of both signs (ambiguous)")
+                    tot = s
+                if tot:
+                    sign[(a, b)] = tot
+        new_edges, new_params = [], []
+        for u, w, gain, integ, p, eff in edges:
+            if w in comp and u in comp and not integ:
+                if p is not None:
+                    new_params += [(p, b, eff * sign[(w, b)]) for b in comp if (w, b) in sign]
+                continue
+            if w in comp:
+                if p is not None:
+                    new_params += [(p, b, eff * sign[(w, b)]) for b in comp if (w, b) in sign]
+                for b in comp:
+                    if (w, b) in sign:
+                        new_edges.append((u, b, gain * sign[(w, b)], integ, None, None))
+                continue
+            new_edges.append((u, w, gain, integ, p, eff))
+        for p, node, eff in node_params:
+            if node in comp:
+                new_params += [(p, b, eff * sign[(node, b)]) for b in comp if (node, b) in sign]
+            else:
+                new_params.append((p, node, eff))
+        # combine parallel contributions of one tail to one head
+        comb: dict[tuple[str, str, bool], int] = {}
+        rest = []
+        for e in new_edges:
+            u, w, gain, integ, p, eff = e
+            if p is None and w in comp:
+                k = (u, w, integ)
+                if k in comb and comb[k] != gain:
+                    raise ValueError(f"algebraic loop through {sorted(comp)}: {u!r} reaches "
+                                     f"{w!r} with both signs (ambiguous)")
+                comb[k] = gain
+            else:
+                rest.append(e)
+        edges = rest + [(u, w, gain, integ, None, None) for (u, w, integ), gain in comb.items()]
+        pc: dict[tuple[str, str], int] = {}
+        for p, node, eff in new_params:
+            if (p, node) in pc and pc[(p, node)] != eff:
+                raise ValueError(f"parameter {p!r} acts on {node!r} with both signs (ambiguous)")
+            pc[(p, node)] = eff
+        node_params = [(p, n, e) for (p, n), e in pc.items()]
+    return edges, node_params

@@ -1,0 +1,288 @@
+"""The cooling system's diagnosis model: bond graph and temporal causal graph.
+
+Reconstruction of the testbed of Manders et al. (2000, Sec. III) after the
+research note ``cooling_model.md`` Sec. 4 (the original bond graph of Feenstra
+et al. is not available).  Hydraulic bond graph (effort = piezometric gauge
+pressure, flow = volume flow):
+
+* ``1_E`` (flow ``Q_e``): Se:Hpump, R:Rpump, R:Rhose_lo, R:Rblock, R:Rthermo
+  (modulated by the wax temperature), I:Ipump;
+* ``0_P1`` (effort ``P1``): the upper-hose leak as a flow source ``Leak_up``
+  with parameter Rleak_up (nominally closed: an R = infinity whose flow does not
+  depend on P1 to first order, so it is a source, as in cooling_model.md 4.3);
+  ``1_UH`` (flow ``Q_uh``): R:Rhose_up;
+* ``0_TOP`` (effort ``P_top``): C:Crad (air pocket, its effort also rises with
+  the coolant temperatures: thermal expansion), R:Rleak_rad;
+* ``1_RO`` (flow ``Q_ro``): I:Irad_out, R:Rrad;
+* ``0_LH`` (effort ``P2``): C:Chose_lo, R:Rleak.
+
+Thermal pseudo bond graph (effort = temperature above ambient, flow = heat
+rate): ``0_M`` (``T_m``: Cm, Sf:Qin, R:Gme), ``1_J`` (R:Gj) to ``0_B``
+(``T_b`` = T2: Cb), ``0_TH`` (``T_th`` = T1: Cth, R:Gth), ``0_R`` (``T_r``:
+Cr, R:Grad), wax ``0_W`` (``T_wax``: Cwax).  Couplings: advection sources
+MSf ``q_adv_b``, ``q_adv_th``, ``q_adv_r`` modulated by the flows ``Q_e``,
+``Q_uh`` and the temperatures (signs from the nominal T_r < T_b, T_th > T_r),
+the wax heat flow modulated by ``T_b - T_wax``, Rthermo modulated by
+``T_wax`` (hotter wax opens the valve: -1) and the air-pocket pressure by
+every coolant temperature (+1).
+
+**Which storage elements are fast.**  Storage elements whose time constant is
+below the 0.02 s sample time cannot be resolved by the sensors and are taken
+to zero in the diagnosis model (Mosterman's parametrized causality; the paper's
+Sec. V: "a parameter change that results in transients with dynamic effects
+exceeding the measurement bandwidth ... should correspond to a structural
+change in the model").  From the nominal parameters (:data:`TIME_CONSTANTS`,
+incremental resistances 2 k Q at Q = 0.53 L/s): Ipump / R_E = 12.6 ms and
+Chose_lo * R_E = 17.5 ms are below 20 ms; Irad_out / Rrad = 94 ms, the thermal
+capacities (>= 0.57 s) and Crad are resolved.  ``fast='auto'`` (default)
+therefore removes Chose_lo and Ipump.  With only Chose_lo fast (the "hybrid"
+TCG of cooling_model.md 4.2) P1 cannot jump under Rleak-, so the large leak's
+'?' on P1 would refute the true fault; with full causality (``fast=()``)
+neither pressure can jump.
+
+Examples
+--------
+>>> tcg = cooling_model()
+>>> sorted(tcg.measurements.items())
+[('P1', 'P1'), ('P2', 'P2'), ('T1', 'T_th'), ('T2', 'T_b')]
+>>> from transcend_lab.diagnosis.signatures import predict_signatures
+>>> {m: str(s) for m, s in predict_signatures(tcg, 'Rleak-', order=2).items()}
+{'P1': '-..', 'P2': '-..', 'T1': '0-+', 'T2': '0+-'}
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable
+
+from .bondgraph import BondGraph
+from .tcg import TemporalCausalGraph
+
+__all__ = ["cooling_bond_graph", "cooling_model", "TIME_CONSTANTS", "FAULT_PARAMETERS",
+           "SAMPLE_TIME", "PAPER_FAULTS"]
+
+#: The fault parameters of DESIGN.md Sec. 7.
+FAULT_PARAMETERS: tuple[str, ...] = ("Rleak", "Irad_out", "Rrad", "Rleak_rad", "Rthermo", "Hpump",
+                                     "Rhose_up", "Rhose_lo", "Rblock", "Rleak_up", "Grad",
+                                     "Ipump", "Crad")
+
+#: Fault parameters of the components the paper lists as able to fail (hoses,
+#: radiator, thermostat, pump), without the two DESIGN.md additions that the
+#: large-leak observations cannot separate from Rleak- (Crad, Rleak_up).
+PAPER_FAULTS: tuple[str, ...] = tuple(p for p in FAULT_PARAMETERS if p not in ("Crad", "Rleak_up"))
+
+#: Sample time of the testbed's data acquisition (s).
+SAMPLE_TIME = 0.02
+
+
+def _time_constants() -> dict[str, float]:
+    """Time constants (s) of the storage elements at the nominal operating point
+    (values of cooling_model.md Sec. 3.8/3.9)."""
+    q = 0.53e-3  # m^3/s
+    k_e = 1e9 + 5e9 + 4e9 / 0.255**2 + 1e9  # hose_lo, block, thermostat, hose_up (Pa/(m^3/s)^2)
+    r_e = 2 * k_e * q + 1.5e7  # incremental, plus the pump curve slope
+    r_rad = 2 * 1e10 * q
+    rho_c = 1040 * 3500
+    return {
+        "Ipump": 1.1e6 / r_e,
+        "Chose_lo": 2e-10 * r_e,
+        "Irad_out": 1.0e6 / r_rad,
+        "Cth": 0.3e-3 / q,  # housing volume / flow
+        "Cb": 7.0e-3 * rho_c / (1500 + rho_c * q),
+        "Cr": 7.7e-3 * rho_c / (110 + rho_c * q),
+        "Cm": 70e3 / (1500 + 15),
+        "Cwax": 20.0,
+        "Crad": float("inf"),  # no resistive path to atmosphere with the leaks closed
+    }
+
+
+#: Storage-element time constants (s) at the nominal operating point.
+TIME_CONSTANTS: dict[str, float] = _time_constants()
+
+
+def cooling_bond_graph(lag: bool = False, expansion: bool = True,
+                       faults: Iterable[str] | None = None) -> BondGraph:
+    """The cooling system's bond graph (hydraulic + thermal pseudo bond graph + couplings).
+
+    Parameters
+    ----------
+    lag : bool
+        Add the thermocouples' first-order lag (tau 3 s, cooling_model.md 3.6) as
+        storage elements ``T1m``/``T2m`` fed by the coolant temperatures, and
+        measure those instead of the coolant temperatures.
+    expansion : bool
+        Include the thermal-expansion coupling of the coolant temperatures into
+        the air-pocket pressure.
+    faults : iterable of str, optional
+        Parameters that are fault candidates (default :data:`FAULT_PARAMETERS`);
+        the others stay in the graph without a fault label.
+
+    >>> bg = cooling_bond_graph()
+    >>> sorted(bg.sensors)
+    ['P1', 'P2', 'T1', 'T2']
+    """
+    keep = set(FAULT_PARAMETERS if faults is None else faults)
+    unknown = keep - set(FAULT_PARAMETERS)
+    if unknown:
+        raise ValueError(f"faults: unknown parameter(s) {sorted(unknown)}; known: "
+                         f"{', '.join(FAULT_PARAMETERS)}")
+    bg = BondGraph()
+    J = bg.add_junction
+
+    def E(kind: str, name: str, param: str | None = None, conductance: bool = False) -> None:
+        bg.add_element(kind, name, param if param in keep else None, conductance)
+
+    # hydraulic part
+    J("1", "1_E", "Q_e")
+    E("Se", "Hpump", "Hpump")
+    for r in ("Rpump", "Rhose_lo", "Rblock", "Rthermo"):
+        E("R", r, None if r == "Rpump" else r)
+    E("I", "Ipump", "Ipump")
+    J("0", "0_P1", "P1")
+    E("Sf", "Leak_up", "Rleak_up")  # leak flow into 0_P1 (negative = outflow); Rleak_up+ raises it
+    J("1", "1_UH", "Q_uh")
+    E("R", "Rhose_up", "Rhose_up")
+    J("0", "0_TOP", "P_top")
+    E("C", "Crad", "Crad")
+    E("R", "Rleak_rad", "Rleak_rad")
+    J("1", "1_RO", "Q_ro")
+    E("I", "Irad_out", "Irad_out")
+    E("R", "Rrad", "Rrad")
+    J("0", "0_LH", "P2")
+    E("C", "Chose_lo", None)
+    E("R", "Rleak", "Rleak")
+    B = bg.add_bond
+    B("Hpump", "1_E")
+    for x in ("Rpump", "Rhose_lo", "Rblock", "Rthermo", "Ipump"):
+        B("1_E", x)
+    B("0_LH", "1_E")
+    B("1_E", "0_P1")
+    B("Leak_up", "0_P1")
+    B("0_P1", "1_UH")
+    B("1_UH", "Rhose_up")
+    B("1_UH", "0_TOP")
+    B("0_TOP", "Crad")
+    B("0_TOP", "Rleak_rad")
+    B("0_TOP", "1_RO")
+    B("1_RO", "Irad_out")
+    B("1_RO", "Rrad")
+    B("1_RO", "0_LH")
+    B("0_LH", "Chose_lo")
+    B("0_LH", "Rleak")
+    # thermal pseudo bond graph
+    J("0", "0_M", "T_m")
+    E("C", "Cm")
+    E("Sf", "Qin")
+    E("R", "Gme", conductance=True)
+    J("1", "1_J", "q_j")
+    E("R", "Gj", conductance=True)
+    J("0", "0_B", "T_b")
+    E("C", "Cb")
+    E("Sf", "q_adv_b")
+    J("0", "0_TH", "T_th")
+    E("C", "Cth")
+    E("Sf", "q_adv_th")
+    E("R", "Gth", conductance=True)
+    J("0", "0_R", "T_r")
+    E("C", "Cr")
+    E("Sf", "q_adv_r")
+    E("R", "Grad", "Grad", conductance=True)
+    J("0", "0_W", "T_wax")
+    E("C", "Cwax")
+    E("Sf", "q_wax")
+    B("Qin", "0_M")
+    B("0_M", "Cm")
+    B("0_M", "Gme")
+    B("0_M", "1_J")
+    B("1_J", "Gj")
+    B("1_J", "0_B")
+    B("0_B", "Cb")
+    B("q_adv_b", "0_B")
+    B("q_adv_th", "0_TH")
+    B("0_TH", "Cth")
+    B("0_TH", "Gth")
+    B("q_adv_r", "0_R")
+    B("0_R", "Cr")
+    B("0_R", "Grad")
+    B("q_wax", "0_W")
+    B("0_W", "Cwax")
+    # couplings (signal edges); advection q = rho cp Q (T_upstream - T)
+    M = bg.add_modulation
+    M("Q_e", "q_adv_b", -1)      # T_r < T_b nominally
+    M("T_r", "q_adv_b", +1)
+    M("T_b", "q_adv_b", -1)
+    M("Q_e", "q_adv_th", +1)     # T_b > T_th
+    M("T_b", "q_adv_th", +1)
+    M("T_th", "q_adv_th", -1)
+    M("Q_uh", "q_adv_r", +1)     # T_th > T_r
+    M("T_th", "q_adv_r", +1)
+    M("T_r", "q_adv_r", -1)
+    M("T_b", "q_wax", +1)        # wax pellet sits in the block outflow
+    M("T_wax", "q_wax", -1)
+    M("T_wax", "Rthermo", -1)    # hotter wax opens the valve
+    if expansion:
+        for t in ("T_b", "T_th", "T_r"):
+            M(t, "Crad", +1)     # thermal expansion compresses the air pocket
+    bg.add_sensor("P1", "P1")
+    bg.add_sensor("P2", "P2")
+    if lag:
+        for name, src in (("T1m", "T_th"), ("T2m", "T_b")):
+            J("0", f"0_{name}", name)
+            E("C", f"C_{name}")
+            E("Sf", f"q_{name}")
+            B(f"q_{name}", f"0_{name}")
+            B(f"0_{name}", f"C_{name}")
+            M(src, f"q_{name}", +1)
+            M(name, f"q_{name}", -1)
+        bg.add_sensor("T1", "T1m")
+        bg.add_sensor("T2", "T2m")
+    else:
+        bg.add_sensor("T1", "T_th")
+        bg.add_sensor("T2", "T_b")
+    return bg
+
+
+def cooling_model(fast: str | Iterable[str] = "auto", lag: bool = False,
+                  expansion: bool = False, faults: Iterable[str] | None = None,
+                  sample_time: float = SAMPLE_TIME) -> TemporalCausalGraph:
+    """The TCG of the cooling system's diagnosis model, measurements T1 T2 P1 P2.
+
+    Parameters
+    ----------
+    fast : 'auto' or iterable of str
+        Storage elements taken to zero.  ``'auto'``: those whose nominal time
+        constant (:data:`TIME_CONSTANTS`) is below ``sample_time`` (Chose_lo
+        and Ipump).  ``('Chose_lo',)`` is the hybrid TCG of cooling_model.md
+        4.2, ``()`` the full-causality TCG.
+    lag : bool
+        Model the 3 s thermocouple lag (T1/T2 then measure lagged nodes
+        ``T1m``/``T2m``, one integration further away).
+    expansion : bool
+        Keep the thermal-expansion coupling T -> P_top.  Off by default: it is a
+        *slow* coupling (the coolant warms by ~0.01 K during a hydraulic
+        transient, i.e. ~0.02 kPa at +2.1 kPa/K, far below the pressure
+        symbol thresholds), the dual of the fast storage elements; kept, it
+        makes every order-1 pressure prediction ambiguous.
+    faults : iterable of str, optional
+        Fault parameters (default: all of :data:`FAULT_PARAMETERS` present).
+    sample_time : float
+        Sample time (s) for ``fast='auto'``.
+
+    Returns
+    -------
+    TemporalCausalGraph
+
+    Examples
+    --------
+    >>> sorted(cooling_model().params()) == sorted(set(FAULT_PARAMETERS) - {'Ipump'})
+    True
+    >>> 'Ipump' in cooling_model(fast=()).params()
+    True
+    """
+    if isinstance(fast, str):
+        if fast != "auto":
+            raise ValueError(f"fast: expected 'auto' or an iterable of element names, got {fast!r}")
+        if not sample_time > 0:
+            raise ValueError(
+                f"sample_time: expected a positive number of seconds, got {sample_time!r}")
+        fast = [k for k, tau in TIME_CONSTANTS.items() if tau < sample_time]
+    return cooling_bond_graph(lag=lag, expansion=expansion, faults=faults).to_tcg(fast=fast)

@@ -1,0 +1,295 @@
+"""Temporal causal graph (TCG): the qualitative diagnosis model of TRANSCEND.
+
+A TCG is a signed directed graph over the effort and flow variables of a
+causal bond graph (Mosterman & Biswas, LIPN-97 Sec. 4; Manders et al. 2000,
+Sec. I).  An edge ``u -> v`` says "v depends on u": its ``gain`` (+1 or -1) is
+the sign of dv/du; an *integrating* edge (C and I elements, the "dt" edges)
+acts on the first time derivative of ``v``.  A component parameter labels the
+edge it scales; its ``effect`` is the sign of the change of ``v`` when the
+parameter increases.  An abrupt parameter change acts on ``v`` at order 0 even
+on an integrating edge (the stored quantity is conserved, so the effort or flow
+jumps, LIPN-97 Sec. 3.4).
+
+Parameters can also act on a node without an edge (sources, and the solved
+form of an algebraic loop, see :mod:`transcend_lab.model.bondgraph`):
+:meth:`TemporalCausalGraph.add_parameter`.
+
+Examples
+--------
+>>> tcg = TemporalCausalGraph()
+>>> tcg.add_edge('q', 'p', integrating=True, param='C', effect=-1)
+>>> tcg.add_edge('p', 'q', gain=-1, param='R', effect=-1)
+>>> tcg.add_measurement('p')
+>>> [str(f) for f in tcg.faults()]
+['C+', 'C-', 'R+', 'R-']
+>>> tcg.injections('R')
+(('q', -1),)
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable
+from dataclasses import dataclass
+
+import networkx as nx
+
+from ..symbols import Fault, Sym
+
+__all__ = ["TemporalCausalGraph", "Injection"]
+
+
+@dataclass(frozen=True)
+class Injection:
+    """Where an abrupt change of ``param`` acts: ``node`` moves with sign ``effect``
+    (for an increase of the parameter) at order 0."""
+
+    param: str
+    node: str
+    effect: int
+    edge: tuple[str, str] | None = None
+
+
+def _pm1(value: object, name: str) -> int:
+    if isinstance(value, bool) or not isinstance(value, (int,)) and type(value).__name__ not in (
+        "int64", "int32"
+    ):
+        raise ValueError(f"{name}: expected the int +1 or -1, got {value!r}")
+    if int(value) not in (1, -1):
+        raise ValueError(f"{name}: expected the int +1 or -1, got {value!r}")
+    return int(value)
+
+
+class TemporalCausalGraph:
+    """Signed, partly integrating causal graph with parameters and measurements.
+
+    ``graph`` is a :class:`networkx.DiGraph`; edge attributes ``gain`` (+1/-1),
+    ``integrating`` (bool), ``param`` (str or None), ``effect`` (+1/-1 or None).
+
+    Examples
+    --------
+    >>> g = TemporalCausalGraph()
+    >>> g.add_edge('f_in', 'h', integrating=True)
+    >>> g.add_measurement('h')
+    >>> g.measurements
+    {'h': 'h'}
+    """
+
+    def __init__(self) -> None:
+        self.graph: nx.DiGraph = nx.DiGraph()
+        self.measurements: dict[str, str] = {}
+        self._node_params: list[Injection] = []
+
+    # -- construction -------------------------------------------------------------------
+    def add_node(self, node: str, **attrs: object) -> None:
+        """Add a variable (a source or an isolated node)."""
+        if not isinstance(node, str) or not node:
+            raise ValueError(f"node: expected a non-empty string, got {node!r}")
+        self.graph.add_node(node, **attrs)
+
+    def add_edge(self, u: str, v: str, gain: int = 1, integrating: bool = False,
+                 param: str | None = None, effect: int | None = None) -> None:
+        """Add the dependency ``u -> v``.
+
+        Raises
+        ------
+        ValueError
+            If ``gain`` or ``effect`` is not the int +1/-1, a ``param`` comes
+            without its ``effect`` sign (or an ``effect`` without ``param``), or
+            the edge closes an algebraic loop (a cycle of instantaneous edges);
+            the message names the edge or the cycle.
+        """
+        edge = f"edge {u!r} -> {v!r}"
+        for n in (u, v):
+            if not isinstance(n, str) or not n:
+                raise ValueError(f"{edge}: node names must be non-empty strings")
+        if u == v:
+            raise ValueError(f"{edge}: self-loops are not allowed")
+        gain = _pm1(gain, f"{edge}: gain")
+        if param is not None:
+            Fault(param, "+")  # validates the identifier
+            if effect is None:
+                raise ValueError(f"{edge}: parameter {param!r} needs its effect sign (+1 or -1)")
+            effect = _pm1(effect, f"{edge}: effect")
+        elif effect is not None:
+            raise ValueError(f"{edge}: effect given without a parameter")
+        if not integrating and self.graph.has_node(u) and self.graph.has_node(v):
+            inst = self.instantaneous_subgraph()
+            if nx.has_path(inst, v, u):
+                cyc = nx.shortest_path(inst, v, u) + [v]
+                raise ValueError(f"{edge}: closes the algebraic loop {' -> '.join(cyc)}")
+        self.graph.add_edge(u, v, gain=gain, integrating=bool(integrating), param=param,
+                            effect=effect)
+
+    @classmethod
+    def from_edges(cls, edges: Iterable[tuple], measurements: Iterable[str] = ()
+                   ) -> TemporalCausalGraph:
+        """Build from ``(u, v, gain, integrating, param, effect)`` tuples (trailing
+        fields optional); the algebraic-loop check runs once at the end.
+
+        >>> t = TemporalCausalGraph.from_edges([('a', 'b', 1), ('b', 'a', -1, True)], ['b'])
+        >>> t.graph.number_of_edges(), t.measurements
+        (2, {'b': 'b'})
+        """
+        t = cls()
+        for e in edges:
+            u, v, *rest = e
+            kw = dict(zip(("gain", "integrating", "param", "effect"), rest, strict=False))
+            t._add_edge_unchecked(u, v, **kw)
+        t.check()
+        for m in measurements:
+            t.add_measurement(m)
+        return t
+
+    def _add_edge_unchecked(self, u: str, v: str, gain: int = 1, integrating: bool = False,
+                            param: str | None = None, effect: int | None = None) -> None:
+        self.add_edge(u, v, gain, True, param, effect)  # integrating=True skips the loop check
+        self.graph[u][v]["integrating"] = bool(integrating)
+
+    def add_parameter(self, param: str, node: str, effect: int) -> None:
+        """Declare that ``param`` acts directly on ``node`` (sign ``effect`` for an increase)."""
+        Fault(param, "+")
+        if node not in self.graph:
+            raise ValueError(f"node: unknown node {node!r} for parameter {param!r}")
+        self._node_params.append(Injection(param, node, _pm1(effect, f"parameter {param}: effect")))
+
+    def add_measurement(self, name: str, node: str | None = None) -> None:
+        """Mark ``node`` (default: ``name``) as measured under ``name``."""
+        node = name if node is None else node
+        if node not in self.graph:
+            raise ValueError(f"measurement {name!r}: unknown node {node!r}")
+        self.measurements[name] = node
+
+    # -- queries ------------------------------------------------------------------------
+    @property
+    def nodes(self) -> list[str]:
+        return list(self.graph.nodes)
+
+    def instantaneous_subgraph(self) -> nx.DiGraph:
+        """The subgraph of instantaneous (non-integrating) edges, all nodes kept."""
+        h = nx.DiGraph()
+        h.add_nodes_from(self.graph.nodes)
+        h.add_edges_from((u, v) for u, v, d in self.graph.edges(data=True) if not d["integrating"])
+        return h
+
+    def instantaneous_order(self) -> list[str]:
+        """Topological order of the instantaneous subgraph (cached until the graph changes).
+
+        Raises ValueError naming a cycle if there is an algebraic loop.
+        """
+        key = (self.graph.number_of_nodes(), self.graph.number_of_edges(), id(self.graph))
+        cached = getattr(self, "_topo_cache", None)
+        if cached is not None and cached[0] == key:
+            return cached[1]
+        try:
+            order = list(nx.topological_sort(self.instantaneous_subgraph()))
+        except nx.NetworkXUnfeasible:
+            self.check()
+            raise
+        self._topo_cache = (key, order)
+        return order
+
+    def _key(self) -> tuple[int, int, int, int]:
+        return (self.graph.number_of_nodes(), self.graph.number_of_edges(), id(self.graph),
+                len(self._node_params))
+
+    def predecessor_lists(self) -> dict[str, list[tuple[str, int, bool]]]:
+        """``node -> [(u, gain, integrating), ...]`` (cached until the graph changes)."""
+        cached = getattr(self, "_pred_cache", None)
+        if cached is not None and cached[0] == self._key():
+            return cached[1]
+        preds = {v: [(u, d["gain"], d["integrating"]) for u, d in self.graph.pred[v].items()]
+                 for v in self.graph}
+        self._pred_cache = (self._key(), preds)
+        return preds
+
+    def check(self) -> None:
+        """Raise ValueError naming a cycle if the instantaneous subgraph has one."""
+        try:
+            cyc = nx.find_cycle(self.instantaneous_subgraph())
+        except nx.NetworkXNoCycle:
+            return
+        path = [u for u, _ in cyc] + [cyc[0][0]]
+        raise ValueError(f"algebraic loop {' -> '.join(path)}")
+
+    def params(self) -> list[str]:
+        """Sorted parameter names."""
+        return sorted({i.param for i in self.all_injections()})
+
+    def all_injections(self) -> list[Injection]:
+        """Every place a parameter acts (edge parameters, then node parameters); cached."""
+        cached = getattr(self, "_all_inj_cache", None)
+        if cached is not None and cached[0] == self._key():
+            return list(cached[1])
+        out = [Injection(d["param"], v, d["effect"], (u, v))
+               for u, v, d in self.graph.edges(data=True) if d["param"] is not None]
+        out += list(self._node_params)
+        self._all_inj_cache = (self._key(), tuple(out))
+        return out
+
+    def node_injection_table(self) -> dict[str, tuple[tuple[str, int], ...]]:
+        """``node -> ((param, effect), ...)``; cached."""
+        cached = getattr(self, "_node_inj_cache", None)
+        if cached is not None and cached[0] == self._key():
+            return cached[1]
+        table: dict[str, list[tuple[str, int]]] = {}
+        for i in self.all_injections():
+            table.setdefault(i.node, []).append((i.param, i.effect))
+        out = {k: tuple(v) for k, v in table.items()}
+        self._node_inj_cache = (self._key(), out)
+        return out
+
+    def injections(self, param: str) -> tuple[tuple[str, int], ...]:
+        """``(node, effect)`` pairs where an increase of ``param`` acts at order 0.
+
+        Raises ValueError for an unknown parameter.
+        """
+        cached = getattr(self, "_inj_cache", None)
+        if cached is None or cached[0] != self._key():
+            table: dict[str, list[tuple[str, int]]] = {}
+            for i in self.all_injections():
+                table.setdefault(i.param, []).append((i.node, i.effect))
+            cached = (self._key(), {k: tuple(v) for k, v in table.items()})
+            self._inj_cache = cached
+        out = cached[1].get(param, ())
+        if not out:
+            raise ValueError(
+                f"fault: unknown parameter {param!r}; known: {', '.join(self.params())}")
+        return out
+
+    def node_injections(self, node: str) -> list[Injection]:
+        return [i for i in self.all_injections() if i.node == node]
+
+    def faults(self) -> list[Fault]:
+        """Every fault: each parameter in both directions, sorted."""
+        return sorted(Fault(p, d) for p in self.params() for d in (Sym.PLUS, Sym.MINUS))
+
+    def measured_node(self, measurement: str) -> str:
+        if measurement not in self.measurements:
+            raise ValueError(f"measurement: unknown measurement {measurement!r}; known: "
+                             f"{', '.join(self.measurements)}")
+        return self.measurements[measurement]
+
+    def copy(self) -> TemporalCausalGraph:
+        t = TemporalCausalGraph()
+        t.graph = self.graph.copy()
+        t.measurements = dict(self.measurements)
+        t._node_params = list(self._node_params)
+        return t
+
+    def with_measurements(self, names: Iterable[str]) -> TemporalCausalGraph:
+        """A copy whose measurements are ``names`` (existing measurement names or nodes)."""
+        t = self.copy()
+        t.measurements = {}
+        for n in names:
+            t.add_measurement(n, self.measurements.get(n, n))
+        return t
+
+    def edge_list(self) -> list[tuple[str, str, int, bool, str | None, int | None]]:
+        """Sorted ``(u, v, gain, integrating, param, effect)`` tuples (for comparisons)."""
+        return sorted((u, v, d["gain"], d["integrating"], d["param"], d["effect"])
+                      for u, v, d in self.graph.edges(data=True))
+
+    def __repr__(self) -> str:
+        return (f"TemporalCausalGraph({self.graph.number_of_nodes()} nodes, "
+                f"{self.graph.number_of_edges()} edges, {len(self.params())} parameters, "
+                f"measurements={sorted(self.measurements)})")
