@@ -1,0 +1,159 @@
+"""The ``transcend-lab`` command line (DESIGN.md section 6).
+
+Subcommands
+-----------
+``reproduce [--smoke] [NAME ...]``
+    Run the notebooks into ``reports/NAME/`` and write ``reports/index.html``
+    (:func:`transcend_lab.reports.run_notebooks`); exit 1 listing any failure.
+``simulate SCENARIO -o PATH.csv [--seed N]``
+    Write a simulated recording (``PATH.csv`` and its ``PATH.json`` sidecar).
+
+Each subcommand is one ``add_<name>(subparsers)`` function that declares its
+arguments and sets ``handler`` to a ``cmd_<name>(args) -> int`` function; to add
+one (for instance ``diagnose``), write the pair and append ``add_<name>`` to
+:data:`SUBCOMMANDS`.  Mistakes in the user's input (an unknown notebook or
+scenario, a bad path) exit with status 2 and one line on stderr, no traceback:
+handlers raise :class:`UsageError` (or ``ValueError``/``OSError`` from the
+library, which name the bad argument) and :func:`main` turns them into that line.
+
+Examples
+--------
+>>> main(["simulate", "nominal", "-o", "recording.txt"])
+2
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from collections.abc import Callable, Sequence
+from pathlib import Path
+from typing import NoReturn
+
+__all__ = ["main", "build_parser", "UsageError", "SUBCOMMANDS", "cmd_reproduce", "cmd_simulate"]
+
+PROG = "transcend-lab"
+
+
+class UsageError(Exception):
+    """A mistake in the command-line input: reported in one line, exit status 2."""
+
+
+class _Parser(argparse.ArgumentParser):
+    """argparse, but errors are one line (``transcend-lab: error: ...``), status 2."""
+
+    def error(self, message: str) -> NoReturn:
+        raise UsageError(f"{self.prog}: error: {message}")
+
+
+def _err(message: str) -> None:
+    print(message, file=sys.stderr)
+
+
+# --------------------------------------------------------------------------- reproduce
+def add_reproduce(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser("reproduce", help="run the notebooks and write reports/",
+                       description="Run the notebooks with papermill into reports/NAME/ "
+                       "(executed notebook, HTML, PNG figures, metrics.json) and write "
+                       "reports/index.html. Exit status 1 if any notebook fails.")
+    p.add_argument("names", nargs="*", metavar="NAME",
+                   help="notebook names or unique prefixes, e.g. 02 (default: all)")
+    p.add_argument("--smoke", action="store_true", help="small, fast runs (under 60 s each)")
+    p.add_argument("--seed", type=int, default=0, help="the notebooks' seed (default 0)")
+    p.add_argument("--reports-dir", type=Path, default=None,
+                   help="output folder (default: the project's reports/)")
+    p.set_defaults(handler=cmd_reproduce)
+
+
+def cmd_reproduce(args: argparse.Namespace) -> int:
+    """Run the notebooks; 0 when all succeed, 1 (listing them) when any fails."""
+    from . import reports
+    from .paths import REPORTS_DIR
+
+    reports_dir = args.reports_dir or REPORTS_DIR
+    results = reports.run_notebooks(args.names or None, smoke=args.smoke,
+                                    reports_dir=reports_dir, seed=args.seed, log=_err)
+    index = Path(reports_dir) / "index.html"
+    failed = [r for r in results if not r.ok]
+    print(f"{len(results) - len(failed)} of {len(results)} notebooks ok; see {index}")
+    if failed:
+        _err("failed notebooks:")
+        for r in failed:
+            _err(f"  {r.name}: {r.error} (see {r.folder / (r.name + '.ipynb')})")
+        return 1
+    return 0
+
+
+# --------------------------------------------------------------------------- simulate
+def add_simulate(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser("simulate", help="write a simulated testbed recording",
+                       description="Simulate a testbed scenario and write PATH.csv with its "
+                       "PATH.json sidecar.")
+    p.add_argument("scenario", metavar="SCENARIO",
+                   help="scenario name, e.g. nominal, large_leak, small_leak")
+    p.add_argument("-o", "--output", required=True, type=Path, metavar="PATH.csv",
+                   help="CSV file to write (the JSON sidecar goes beside it)")
+    p.add_argument("--seed", type=int, default=0, help="noise seed (default 0)")
+    p.set_defaults(handler=cmd_simulate)
+
+
+def cmd_simulate(args: argparse.Namespace) -> int:
+    """Write ``testbed.simulate(scenario, seed=seed)`` to ``args.output``."""
+    out: Path = args.output
+    if out.suffix.lower() != ".csv":
+        raise UsageError(f"-o: expected a path ending in .csv, got {str(out)!r}")
+    if out.exists() and out.is_dir():
+        raise UsageError(f"-o: {out} is a folder")
+    from . import testbed
+
+    scenarios = getattr(testbed, "SCENARIOS", None)
+    if scenarios is not None and args.scenario not in scenarios:
+        raise UsageError(f"SCENARIO: unknown scenario {args.scenario!r}; choose from "
+                         f"{', '.join(sorted(scenarios))}")
+    out.parent.mkdir(parents=True, exist_ok=True)
+    recording = testbed.simulate(args.scenario, seed=args.seed)
+    recording.to_csv(out)
+    print(f"wrote {out} and {out.with_suffix('.json')}")
+    return 0
+
+
+# --------------------------------------------------------------------------- main
+#: One entry per subcommand, in help order.
+SUBCOMMANDS: list[Callable[[argparse._SubParsersAction], None]] = [add_reproduce, add_simulate]
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The argument parser with every subcommand of :data:`SUBCOMMANDS`."""
+    parser = _Parser(prog=PROG, description="TRANSCEND workbench: reproduce the paper's "
+                     "figures, simulate recordings, diagnose faults.")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
+    sub.required = True
+    for add in SUBCOMMANDS:
+        add(sub)
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Entry point of ``transcend-lab``; returns the exit status.
+
+    0 success, 1 a task failed (e.g. a notebook), 2 bad input (one line on stderr).
+    """
+    parser = build_parser()
+    try:
+        args = parser.parse_args(None if argv is None else list(argv))
+        return int(args.handler(args))
+    except UsageError as exc:
+        msg = str(exc)
+        _err(msg if msg.startswith(PROG) else f"{PROG}: error: {msg}")
+        return 2
+    except (ValueError, OSError) as exc:
+        text = str(exc).strip().splitlines()
+        _err(f"{PROG}: error: {text[0] if text else type(exc).__name__}")
+        return 2
+    except KeyboardInterrupt:
+        _err(f"{PROG}: interrupted")
+        return 130
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())
