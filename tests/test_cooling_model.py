@@ -7,7 +7,7 @@ import pandas as pd
 import pytest
 
 import transcend_lab as tl
-from transcend_lab.model.cooling import FAULT_PARAMETERS, TIME_CONSTANTS
+from transcend_lab.model.cooling import FAULT_PARAMETERS, PAPER_FAULTS, TIME_CONSTANTS
 from transcend_lab.model.tcg import TemporalCausalGraph
 
 # cooling_model.md Sec. 4.3, EDGES_HYBRID (hand list; only Chose_lo instantaneous)
@@ -82,14 +82,18 @@ def test_bond_graph_matches_hand_list_hybrid():
 def test_parameters_measurements_and_fast_elements():
     t = tl.cooling_model()
     assert sorted(t.measurements) == ["P1", "P2", "T1", "T2"]
-    assert set(t.params()) == set(FAULT_PARAMETERS) - {"Ipump"}  # Ipump is fast
+    # default faults: the paper's components (Sec. III); Ipump is fast
+    assert set(t.params()) == set(PAPER_FAULTS) - {"Ipump"}
+    assert set(PAPER_FAULTS) == set(FAULT_PARAMETERS) - {"Crad", "Rleak_up"}
+    assert set(tl.cooling_model(faults="all").params()) == set(FAULT_PARAMETERS) - {"Ipump"}
+    assert t.fast_params() == {"Ipump": "Ipump"}  # Chose_lo carries no fault parameter
     fast = sorted(k for k, tau in TIME_CONSTANTS.items() if tau < 0.02)
     assert fast == ["Chose_lo", "Ipump"]
     # Ipump/R_E = 1.1e6 / (2*6.85e10*0.53e-3 + 1.5e7) = 12.6 ms, Irad_out/Rrad = 94 ms
     assert TIME_CONSTANTS["Ipump"] == pytest.approx(0.0126, abs=2e-4)
     assert TIME_CONSTANTS["Irad_out"] == pytest.approx(0.0943, abs=1e-3)
     t.check()
-    assert set(tl.cooling_model(fast=()).params()) == set(FAULT_PARAMETERS)
+    assert set(tl.cooling_model(fast=(), faults="all").params()) == set(FAULT_PARAMETERS)
     assert sorted(tl.cooling_model(lag=True).measurements.values()) == ["P1", "P2", "T1m", "T2m"]
     with pytest.raises(ValueError, match="faults"):
         tl.cooling_model(faults=["Nope"])
@@ -154,12 +158,13 @@ EXPLAINED = {
 @pytest.mark.skipif(not REF.exists(), reason="testbed reference not committed yet")
 def test_physics_first_deviation_signs():
     """For every testbed fault the sign of the earliest noise-free deviation at each sensor
-    matches the lowest-order definite prediction of the default model, except the
-    explained cases (EXPLAINED); Ipump is fast in the default model and is checked on
-    the full-causality model; sensors that never leave the tolerance are not checked."""
+    matches the lowest-order definite prediction of the default model with the extended
+    fault set, except the explained cases (EXPLAINED); Ipump is fast in the default model
+    and is checked on the full-causality model; sensors that never leave the tolerance
+    are not checked."""
     ref = pd.read_csv(REF, dtype={"sign": str})
     assert set(ref.columns) >= {"scenario", "fault", "sensor", "sign"}
-    default, full = tl.cooling_model(), tl.cooling_model(fast=())
+    default, full = tl.cooling_model(faults="all"), tl.cooling_model(fast=(), faults="all")
     mismatches, checked = set(), 0
     for r in ref.itertuples():
         if r.sign == "0":

@@ -78,15 +78,19 @@ def test_undetectable_and_bad_input():
 
 
 def test_cooling_groups():
-    """Default cooling model at T1 T2 P1 P2: Rleak- and Irad_out+ are one group (the
-    paper's result), as are Crad+/Rleak_up-, and the series elements of the pump branch
-    (Ipump fast: Hpump-, Rblock+, Rhose_lo+, Rthermo+ all lower the flow at once)."""
-    d = tl.diagnosability(tl.cooling_model())
+    """Default cooling model (the paper's faults) at T1 T2 P1 P2: Rleak- and Irad_out+ are
+    one group (the paper's result), and the series elements of the pump branch (Ipump
+    fast: Hpump-, Rblock+, Rhose_lo+, Rthermo+ all lower the flow at once).  The extended
+    set adds Crad+/Rleak_up- (and the reverse) as a group of their own: over the whole
+    signature their T2 goes '0-' where Rleak-'s goes '0+'."""
+    base = [["Hpump+", "Rblock-", "Rhose_lo-", "Rthermo-"],
+            ["Hpump-", "Rblock+", "Rhose_lo+", "Rthermo+"],
+            ["Irad_out+", "Rleak-"], ["Irad_out-", "Rleak+"]]
+    got = sorted(sorted(map(str, g)) for g in tl.diagnosability(tl.cooling_model()).groups)
+    assert got == base
+    d = tl.diagnosability(tl.cooling_model(faults="all"))
     got = sorted(sorted(map(str, g)) for g in d.groups)
-    assert got == [["Crad+", "Rleak_up-"], ["Crad-", "Rleak_up+"],
-                   ["Hpump+", "Rblock-", "Rhose_lo-", "Rthermo-"],
-                   ["Hpump-", "Rblock+", "Rhose_lo+", "Rthermo+"],
-                   ["Irad_out+", "Rleak-"], ["Irad_out-", "Rleak+"]]
+    assert got == sorted(base + [["Crad+", "Rleak_up-"], ["Crad-", "Rleak_up+"]])
     split = d.splitting_sensors(candidates=["P_top", "Q_e", "Q_ro", "f_Rleak", "e_Rthermo"])
     leak = next(g for g in d.groups if "Rleak-" in map(str, g))
     assert set(split[leak]) == {"P_top", "Q_e", "Q_ro", "f_Rleak", "e_Rthermo"}

@@ -7,7 +7,8 @@ import pytest
 from test_signatures import two_tanks
 
 import transcend_lab as tl
-from transcend_lab.model.cooling import PAPER_FAULTS
+from transcend_lab.model.cooling import FAULT_PARAMETERS, PAPER_FAULTS
+from transcend_lab.monitor import SymbolTrace
 from transcend_lab.symbols import Fault
 
 
@@ -35,27 +36,76 @@ def names(fs):
 
 
 def test_large_leak_paper_faults():
-    """With the paper's fault components (no Crad, no Rleak_up candidate): jumps '-' at P1
-    and P2 leave faults acting on the solved hydraulic loop with a '-' sign at both:
-    Rleak- , Irad_out+, Rhose_up- ; the slope '-' refutes Rhose_up- (its order-1 pressure
-    prediction is '+': the top tank refills); Rleak- and Irad_out+ predict '.' at order 1."""
-    res = tl.Transcend(tl.cooling_model(faults=PAPER_FAULTS)).diagnose(large_leak())
-    assert names(res.candidates) == ["Irad_out+", "Rleak-"]
-    assert res.detected_at == 10.0
-    assert names(res.history["candidates"].iloc[0]) == ["Irad_out+", "Rhose_up-", "Rleak-"]
-    why = {str(r.fault): r for r in res.refuted}
-    assert why["Rhose_up-"].step == 1 and "slope" in why["Rhose_up-"].reason
+    """Default model = the paper's fault components (no Crad, no Rleak_up candidate): jumps
+    '-' at P1 and P2 leave faults acting on the solved hydraulic loop with a '-' sign at
+    both: Rleak- , Irad_out+, Rhose_up- ; the slope '-' refutes Rhose_up- (its order-1
+    pressure prediction is '+': the top tank refills); Rleak- and Irad_out+ predict '.' at
+    order 1.  Passing PAPER_FAULTS explicitly or 'paper' is the same model."""
+    for model in (tl.cooling_model(), tl.cooling_model(faults=PAPER_FAULTS),
+                  tl.cooling_model(faults="paper")):
+        res = tl.Transcend(model).diagnose(large_leak())
+        assert names(res.candidates) == ["Irad_out+", "Rleak-"]
+        assert res.detected_at == 10.0  # plain DataFrame: end of step 0
+        assert names(res.history["candidates"].iloc[0]) == ["Irad_out+", "Rhose_up-", "Rleak-"]
+        why = {str(r.fault): r for r in res.refuted}
+        assert why["Rhose_up-"].step == 1 and "slope" in why["Rhose_up-"].reason
 
 
-def test_large_leak_default_model():
-    """All DESIGN.md parameters: Crad+ (p = V/C drops) and Rleak_up- (a leak at P1) make
-    the same pressure symbols; they differ from Rleak- only at the temperatures (T2 '0-'
-    against '0+').  Flat temperatures keep four candidates; the slow T2 rise of Fig. 5(a)
-    leaves exactly {Rleak-, Irad_out+}."""
-    res = tl.Transcend(tl.cooling_model()).diagnose(large_leak())
-    assert names(res.candidates) == ["Crad+", "Irad_out+", "Rleak-", "Rleak_up-"]
-    res = tl.Transcend(tl.cooling_model()).diagnose(large_leak(temps=("0", "+", "++")))
-    assert names(res.candidates) == ["Irad_out+", "Rleak-"]
+def test_large_leak_extended_model():
+    """All DESIGN.md parameters (faults='all' or FAULT_PARAMETERS): Crad+ (p = V/C drops) and
+    Rleak_up- (a leak at P1) make the same pressure symbols; they differ from Rleak- only at
+    the temperatures (T2 '0-' against '0+').  Flat temperatures keep four candidates; the
+    slow T2 rise of Fig. 5(a) leaves exactly {Rleak-, Irad_out+}."""
+    for model in (tl.cooling_model(faults="all"), tl.cooling_model(faults=FAULT_PARAMETERS)):
+        res = tl.Transcend(model).diagnose(large_leak())
+        assert names(res.candidates) == ["Crad+", "Irad_out+", "Rleak-", "Rleak_up-"]
+        res = tl.Transcend(model).diagnose(large_leak(temps=("0", "+", "++")))
+        assert names(res.candidates) == ["Irad_out+", "Rleak-"]
+    with pytest.raises(ValueError, match="faults"):
+        tl.cooling_model(faults="some")
+
+
+def test_detected_at_is_first_alarm_sample():
+    """DESIGN.md 4/6: detected_at is the first alarm sample (SymbolTrace metadata, also
+    trace.attrs), not the end of step 0 (11.0 here); a plain frame falls back to step 0."""
+    tr = SymbolTrace(large_leak())
+    tr.detected_at = 10.02
+    res = tl.Transcend(tl.cooling_model()).diagnose(tr)
+    assert res.detected_at == 10.02 and res.history["time"].iloc[0] == 10.0
+    assert res.to_dict()["detected_at"] == 10.02
+    plain = large_leak()
+    plain.attrs["detected_at"] = 10.04
+    assert tl.Transcend(tl.cooling_model()).diagnose(plain).detected_at == 10.04
+    assert tl.Transcend(tl.cooling_model()).diagnose(large_leak()).detected_at == 10.0
+
+
+def test_fault_outside_model_pump_inertia():
+    """Ipump is a fast element of the default model (12.6 ms < one 20 ms sample): its
+    parameter is not in the TCG, so no backward search from any measurement and sign can
+    return it, and asking for its signature says why.  The testbed's 'pump_inertia'
+    scenario (Ipump x3 at 10 s) therefore never yields Ipump+; the monitor's first alarm
+    sample (10.08 s, a brief P2 dip) is what detected_at reports.  With full causality
+    (fast=()) Ipump+ is a fault of the model again."""
+    model = tl.cooling_model()
+    tx = tl.Transcend(model)
+    assert not tx.covers("Ipump+") and not tx.covers(Fault.parse("Ipump-"))
+    assert tx.covers("Rleak-") and "Ipump" not in tx.parameters
+    assert model.fast_params() == {"Ipump": "Ipump"}
+    for m in model.measurements:
+        for d in "+-":
+            assert all(f.param != "Ipump" for f in tl.generate_hypotheses(model, m, d))
+    with pytest.raises(ValueError, match="declared fast"):
+        tl.predict_signatures(model, "Ipump+")
+    with pytest.raises(ValueError, match="fault"):
+        tx.covers("Ipump")
+    assert tl.Transcend(tl.cooling_model(fast=())).covers("Ipump+")
+    from transcend_lab.pipeline import diagnose_recording
+
+    run = diagnose_recording(tl.testbed.simulate("pump_inertia", seed=0), model=model)
+    assert all(f.param != "Ipump" for f in run.result.candidates)
+    assert all(f.param != "Ipump" for f in run.result.generated)
+    assert run.result.detected_at == run.trace.detected_at
+    assert run.result.detected_at < run.result.history["time"].iloc[0]
 
 
 def test_small_leak_keeps_true_fault():

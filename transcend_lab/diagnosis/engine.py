@@ -29,10 +29,18 @@ Examples
 ...     'slope': [None, None, '-', '-'], 'jump': [True, True, False, False]})
 >>> res = tl.Transcend(tl.cooling_model()).diagnose(trace)
 >>> [str(f) for f in res.candidates], res.detected_at
-(['Crad+', 'Irad_out+', 'Rleak-', 'Rleak_up-'], 11.0)
->>> paper = tl.cooling_model(faults=tl.model.cooling.PAPER_FAULTS)
->>> [str(f) for f in tl.Transcend(paper).diagnose(trace).candidates]
-['Irad_out+', 'Rleak-']
+(['Irad_out+', 'Rleak-'], 11.0)
+>>> extended = tl.cooling_model(faults='all')
+>>> [str(f) for f in tl.Transcend(extended).diagnose(trace).candidates]
+['Crad+', 'Irad_out+', 'Rleak-', 'Rleak_up-']
+
+Faults outside the model (a parameter of a storage element declared fast, such
+as Ipump in the default cooling model, or one left out of ``faults=``) are
+never candidates; :meth:`Transcend.covers` says whether a fault can be one:
+
+>>> tx = tl.Transcend(tl.cooling_model())
+>>> tx.covers('Rleak-'), tx.covers('Ipump+')
+(True, False)
 """
 
 from __future__ import annotations
@@ -72,9 +80,11 @@ class DiagnosisResult:
     Attributes
     ----------
     detected_at : float or None
-        Time (s) of the first alarm: the trace's ``detected_at`` (a
-        :class:`~transcend_lab.monitor.SymbolTrace` attribute) when given, else
-        the time of the first step with a deviation.
+        Time (s) of the first alarm sample (DESIGN.md Sec. 4/6): the trace's
+        ``detected_at`` (a :class:`~transcend_lab.monitor.SymbolTrace`
+        attribute, or ``trace.attrs['detected_at']``) when given; only for a
+        plain DataFrame without it, the time (end) of the first step with a
+        deviation.  None when nothing deviates.
     candidates : list of Fault
         Sorted candidates when refinement ended.
     history : pandas.DataFrame
@@ -200,6 +210,23 @@ class Transcend:
             raise ValueError(f"horizon: expected None or an int >= 0, got {horizon!r}")
         self.horizon = horizon
 
+    @property
+    def parameters(self) -> frozenset[str]:
+        """Fault parameters of the model: only their faults can be candidates."""
+        return frozenset(self.tcg.params())
+
+    def covers(self, fault: Fault | str) -> bool:
+        """Whether ``fault`` is in the diagnosis model, i.e. can ever be a candidate.
+
+        False for a parameter the model does not carry, e.g. the parameter of
+        a storage element declared fast (``Ipump`` in the default
+        :func:`~transcend_lab.cooling_model`: beyond the measurement
+        bandwidth, Manders et al. 2000, Sec. V); such a fault is never in
+        :attr:`DiagnosisResult.candidates`.  Raises ValueError for a string
+        that is not a fault (``'Name+'`` / ``'Name-'``).
+        """
+        return Fault.parse(fault).param in self.parameters
+
     def _features(self, trace: pd.DataFrame) -> tuple[dict[int, dict[str, Feature]],
                                                       dict[int, float], dict[str, int]]:
         if not isinstance(trace, pd.DataFrame):
@@ -244,6 +271,10 @@ class Transcend:
 
     def diagnose(self, trace: pd.DataFrame) -> DiagnosisResult:
         """Isolate the fault behind ``trace``; see the module docstring.
+
+        Candidates are drawn from the model's faults only (:meth:`covers`): a
+        fault outside the model never appears, the result is then whatever
+        modelled faults the symbols are consistent with (possibly none).
 
         Raises
         ------
@@ -302,9 +333,10 @@ class Transcend:
         history = pd.DataFrame(rows, columns=["step", "time", "candidates"])
         history["step"] = history["step"].astype(int)
         history["time"] = history["time"].astype(float)
+        # the first alarm sample (SymbolTrace metadata); a plain frame: end of step 0
         detected = getattr(trace, "detected_at", None)
         if detected is None:
-            detected = trace.attrs.get("detected_at") if hasattr(trace, "attrs") else None
+            detected = trace.attrs.get("detected_at")
         if detected is None or detected != detected:
             detected = times[first]
         return DiagnosisResult(

@@ -103,6 +103,9 @@ def generate_hypotheses(tcg: TemporalCausalGraph, measurement: str, deviation: s
     Returns
     -------
     set of Fault
+        Faults of the model's parameters only: a fault outside the model (e.g.
+        of a storage element declared fast, see
+        :meth:`TemporalCausalGraph.fast_params`) is never included.
 
     Raises
     ------

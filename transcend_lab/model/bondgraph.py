@@ -386,6 +386,9 @@ class BondGraph:
             if var not in tcg.graph:
                 raise ValueError(f"sensor {name!r}: unknown variable {var!r}")
             tcg.add_measurement(name, var)
+        # parameters of the fast elements: not faults of this model (beyond bandwidth)
+        tcg.graph.graph["fast_params"] = {self.elements[f].param: f for f in sorted(fast)
+                                          if self.elements[f].param is not None}
         return tcg
 
 

@@ -66,8 +66,9 @@ FAULT_PARAMETERS: tuple[str, ...] = ("Rleak", "Irad_out", "Rrad", "Rleak_rad", "
                                      "Ipump", "Crad")
 
 #: Fault parameters of the components the paper lists as able to fail (hoses,
-#: radiator, thermostat, pump), without the two DESIGN.md additions that the
-#: large-leak observations cannot separate from Rleak- (Crad, Rleak_up).
+#: radiator, thermostat, pump; Manders et al. 2000, Sec. III): the default of
+#: :func:`cooling_model`.  Without the two DESIGN.md additions whose pressure
+#: signatures equal Rleak-'s (Crad, Rleak_up).
 PAPER_FAULTS: tuple[str, ...] = tuple(p for p in FAULT_PARAMETERS if p not in ("Crad", "Rleak_up"))
 
 #: Sample time of the testbed's data acquisition (s).
@@ -242,9 +243,31 @@ def cooling_bond_graph(lag: bool = False, expansion: bool = True,
 
 
 def cooling_model(fast: str | Iterable[str] = "auto", lag: bool = False,
-                  expansion: bool = False, faults: Iterable[str] | None = None,
+                  expansion: bool = False, faults: str | Iterable[str] | None = None,
                   sample_time: float = SAMPLE_TIME) -> TemporalCausalGraph:
     """The TCG of the cooling system's diagnosis model, measurements T1 T2 P1 P2.
+
+    **Default fault set: the paper's components.**  Manders et al. (2000,
+    Sec. III) name the components that can fail: the hoses, the radiator, the
+    thermostat and the pump; :data:`PAPER_FAULTS` holds their parameters.  The
+    paper's large-leak result (Sec. IV: exactly {Rleak-, Irad_out+} after
+    step 2, temperatures still '0') is only possible with that model.  The
+    extended set of DESIGN.md Sec. 7 (``faults='all'`` or
+    ``faults=FAULT_PARAMETERS``) adds ``Crad`` (air pocket) and ``Rleak_up``
+    (upper-hose leak); ``Crad+`` and ``Rleak_up-`` have pressure signatures
+    identical to ``Rleak-`` (abrupt drop of P1 and P2, then a recovering
+    slope), so the large leak then leaves 4 candidates.  They are separated
+    only later by the slow T2 rise (outside the transient the paper refines
+    on) or by an added ``P_top`` sensor (see :func:`transcend_lab.diagnosability`).
+
+    **Faults of fast elements are outside the model.**  A storage element
+    declared fast (``Ipump`` by default, time constant 12.6 ms < one 20 ms
+    sample) is removed from the TCG together with its parameter, so a change
+    of it (e.g. the testbed scenario ``'pump_inertia'``, Ipump x3) is never
+    a candidate: its transient lies beyond the measurement bandwidth, and the
+    paper's conclusion (Sec. V) is that such a parameter change should
+    correspond to a structural change of the model, not a parametric fault.
+    Use ``fast=()`` to diagnose it with the full-causality model.
 
     Parameters
     ----------
@@ -262,8 +285,10 @@ def cooling_model(fast: str | Iterable[str] = "auto", lag: bool = False,
         transient, i.e. ~0.02 kPa at +2.1 kPa/K, far below the pressure
         symbol thresholds), the dual of the fast storage elements; kept, it
         makes every order-1 pressure prediction ambiguous.
-    faults : iterable of str, optional
-        Fault parameters (default: all of :data:`FAULT_PARAMETERS` present).
+    faults : 'paper', 'all' or iterable of str, optional
+        Fault parameters.  None or ``'paper'`` (default): :data:`PAPER_FAULTS`;
+        ``'all'``: :data:`FAULT_PARAMETERS` (DESIGN.md Sec. 7).  Parameters
+        of fast elements are dropped in either case.
     sample_time : float
         Sample time (s) for ``fast='auto'``.
 
@@ -273,11 +298,20 @@ def cooling_model(fast: str | Iterable[str] = "auto", lag: bool = False,
 
     Examples
     --------
-    >>> sorted(cooling_model().params()) == sorted(set(FAULT_PARAMETERS) - {'Ipump'})
+    >>> sorted(cooling_model().params()) == sorted(set(PAPER_FAULTS) - {'Ipump'})
     True
+    >>> sorted(set(cooling_model(faults='all').params()) - set(cooling_model().params()))
+    ['Crad', 'Rleak_up']
     >>> 'Ipump' in cooling_model(fast=()).params()
     True
     """
+    if faults is None:
+        faults = PAPER_FAULTS
+    elif isinstance(faults, str):
+        if faults not in ("paper", "all"):
+            raise ValueError(f"faults: expected 'paper', 'all' or an iterable of parameter "
+                             f"names, got {faults!r}")
+        faults = PAPER_FAULTS if faults == "paper" else FAULT_PARAMETERS
     if isinstance(fast, str):
         if fast != "auto":
             raise ValueError(f"fast: expected 'auto' or an iterable of element names, got {fast!r}")

@@ -251,10 +251,21 @@ class TemporalCausalGraph:
             cached = (self._key(), {k: tuple(v) for k, v in table.items()})
             self._inj_cache = cached
         out = cached[1].get(param, ())
+        if not out and param in self.fast_params():
+            raise ValueError(
+                f"fault: parameter {param!r} belongs to the storage element "
+                f"{self.fast_params()[param]!r}, declared fast and removed from this model "
+                f"(its transient is beyond the measurement bandwidth); build the model with "
+                f"that element kept (e.g. cooling_model(fast=())) to diagnose it")
         if not out:
             raise ValueError(
                 f"fault: unknown parameter {param!r}; known: {', '.join(self.params())}")
         return out
+
+    def fast_params(self) -> dict[str, str]:
+        """``{parameter: element}`` of the storage elements declared fast when the
+        graph was built from a bond graph: such faults are outside the model."""
+        return dict(self.graph.graph.get("fast_params", {}))
 
     def node_injections(self, node: str) -> list[Injection]:
         return [i for i in self.all_injections() if i.node == node]

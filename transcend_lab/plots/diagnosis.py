@@ -12,11 +12,20 @@ the signature matrix.
 
 from __future__ import annotations
 
+from collections.abc import Iterable
+
 import matplotlib.pyplot as plt
 import pandas as pd
 from matplotlib.figure import Figure
 
-__all__ = ["plot_table", "plot_candidate_history", "plot_signature_matrix"]
+from ..diagnosis.diagnosability import diagnosability
+from ..diagnosis.signatures import predict_signatures, propagate
+from ..model.tcg import TemporalCausalGraph
+from ..symbols import Fault
+from .tcg import plot_tcg
+
+__all__ = ["plot_table", "plot_candidate_history", "plot_signature_matrix", "plot_fault",
+           "plot_sensor_groups"]
 
 
 def plot_table(table: pd.DataFrame, title: str = "observed symbols and candidate signatures",
@@ -82,4 +91,63 @@ def plot_signature_matrix(matrix: pd.DataFrame, groups=(), ax=None) -> Figure:
                 if (r, c) in tab.get_celld():
                     tab.get_celld()[(r, c)].set_facecolor(colors[i % len(colors)])
     ax.set_title("signatures (orders 0..k); shaded: indistinguishable groups", fontsize=9)
+    return fig
+
+
+def plot_fault(tcg: TemporalCausalGraph, fault: Fault | str, order: int = 3,
+               figsize: tuple[float, float] = (14, 7)) -> Figure:
+    """One fault's forward propagation (Manders et al. 2000, Sec. IV; LIPN-97 Sec. 5.2).
+
+    Left: the TCG with every node the fault reaches coloured by the sign of its
+    first non-zero deviation (green '+', red '-', purple '.' ambiguous), the
+    edges it travels drawn thick.  Right: its signature (orders 0..``order``)
+    at each measurement.  Title: the fault.
+
+    >>> import matplotlib
+    >>> matplotlib.use('Agg')
+    >>> import transcend_lab as tl
+    >>> fig = plot_fault(tl.cooling_model(), 'Rleak-', order=2)
+    >>> fig.axes[1].get_title()
+    'Rleak-: signatures (orders 0..2)'
+    """
+    f = Fault.parse(fault)
+    vals = propagate(tcg, f, order)
+    first = {v: next((c for c in codes if c != 0), 0) for v, codes in vals.items()}
+    fig, (ax_g, ax_t) = plt.subplots(1, 2, figsize=figsize,
+                                     gridspec_kw={"width_ratios": [4, 1]})
+    plot_tcg(tcg, ax=ax_g, highlight=first,
+             title=f"{f}: propagation (green +, red -, purple ambiguous; thick = reached)")
+    sigs = predict_signatures(tcg, f, order)
+    meas = sorted(sigs)
+    ax_t.set_axis_off()
+    tab = ax_t.table(cellText=[[str(sigs[m])] for m in meas], rowLabels=meas,
+                     colLabels=["signature"], loc="center", cellLoc="center")
+    tab.auto_set_font_size(False)
+    tab.set_fontsize(10)
+    ax_t.set_title(f"{f}: signatures (orders 0..{order})", fontsize=9)
+    return fig
+
+
+def plot_sensor_groups(tcg: TemporalCausalGraph, sensors: Iterable[str] | None = None,
+                       order: int = 3) -> Figure:
+    """Signature matrix and indistinguishable groups for a proposed sensor set.
+
+    ``sensors``: measurement names or TCG nodes (None: the model's
+    measurements); see :func:`transcend_lab.diagnosability`.  The title counts
+    the groups of two or more faults that no symbol sequence at these sensors
+    tells apart.
+
+    >>> import matplotlib
+    >>> matplotlib.use('Agg')
+    >>> import transcend_lab as tl
+    >>> fig = plot_sensor_groups(tl.cooling_model(), ['P1', 'P2', 'T1', 'T2'])
+    >>> fig.axes[0].get_title()
+    'sensors P1, P2, T1, T2: 4 indistinguishable groups'
+    """
+    d = diagnosability(tcg, measurements=None if sensors is None else list(sensors),
+                       order=order)
+    fig = plot_signature_matrix(d.matrix, d.groups)
+    names = ", ".join(d.matrix.columns)
+    fig.axes[0].set_title(f"sensors {names}: {len(d.groups)} indistinguishable groups",
+                          fontsize=9)
     return fig
