@@ -273,3 +273,39 @@ def test_bad_input_streaming_and_cusum():
         cusum([0.0], 0.0, 1.0, 1.0, 0.0)
     with pytest.raises(ValueError, match="x"):
         cusum([], 0.0, 1.0, 1.0, 1.0)
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_exact_batch_equals_vectorised_brute_force_long(seed):
+    """The blocked hull evaluation (N > 128) against an O(N^2) numpy brute force,
+    on grid data (exact ties), smooth data with a step, and with min_jump."""
+    rng = np.random.default_rng(100 + seed)
+    n = int(rng.integers(130, 1500))
+    if seed % 2:
+        x = rng.integers(-4, 5, size=n) / 4.0
+    else:
+        x = rng.normal(size=n)
+        x[n // 2:] += rng.normal()
+    nu_m = (0.0, 0.4)[seed % 3 == 2]
+    res = glr(x, 0.0, 1.0, 1e9, min_jump=nu_m)
+    P = np.concatenate(([0.0], np.cumsum(x)))
+    k = np.arange(n)[:, None]
+    j = np.arange(n)[None, :]
+    L = k - j + 1
+    D = P[1:][:, None] - P[:-1][None, :]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        v = D * D / (2 * L)
+        if nu_m:
+            v = np.where(np.abs(D) >= L * nu_m, v, nu_m * np.abs(D) - L * nu_m**2 / 2)
+    v = np.where(L >= 1, v, -np.inf)
+    stat = v.max(axis=1)
+    np.testing.assert_allclose(res.statistic, stat, rtol=1e-12, atol=1e-12)
+    # the reported onset attains the maximum; it is the latest one among exact ties
+    got = v[np.arange(n), res.argmax]
+    np.testing.assert_allclose(got, stat, rtol=1e-12, atol=1e-12)
+    latest = n - 1 - np.argmax((v == stat[:, None])[:, ::-1], axis=1)
+    exact = got == stat
+    np.testing.assert_array_equal(res.argmax[exact], latest[exact])
+    stream_stat, stream_onset, _ = stream(x, 0.0, 1.0, 1e9, None, nu_m)
+    np.testing.assert_array_equal(stream_onset, res.argmax)
+    np.testing.assert_allclose(stream_stat, res.statistic, rtol=1e-12, atol=0)

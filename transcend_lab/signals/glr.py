@@ -33,7 +33,12 @@ The streaming detector keeps those hulls (O(log n) vertices for a random
 walk, amortised O(1) updates); the window-limited detector keeps the hull of
 the current block of ``window`` onsets and the suffix hulls of the previous
 block.  The batch :func:`glr` evaluates the same candidates vectorised over
-blocks of samples.  Ties between onsets with equal statistic are broken
+blocks of 32 samples: every onset inside the block, plus the hull vertices
+at the block's start, found by a monotone chain over the few points that can
+ever be vertices (below, resp. above, the rest of their block and convex
+with their neighbours; a new minimum, resp. maximum, restarts the chain).
+Without ``min_jump`` both forms compare ``D**2 / n`` and divide the maximum
+by ``2 sigma**2``.  Ties between onsets with equal statistic are broken
 towards the latest onset (the shortest post-change segment), in the batch,
 the streaming and the brute-force form alike.
 
@@ -60,7 +65,6 @@ Examples
 
 from __future__ import annotations
 
-import itertools
 import math
 import numbers
 from collections.abc import Iterator
@@ -141,6 +145,12 @@ class GLRResult:
     argmax : ndarray of int
         The maximising onset ``j`` for every sample (for :func:`cusum`, the
         last reset of the larger side plus one).
+
+    Examples
+    --------
+    >>> r = glr([0.0, 0.0, 4.0], mu0=0.0, sigma=1.0, threshold=5.0)
+    >>> r.detected, r.statistic.tolist(), r.argmax.tolist()
+    (True, [0.0, 0.0, 8.0], [0, 1, 2])
     """
 
     statistic: np.ndarray
@@ -164,7 +174,16 @@ class Alarm:
     ``index`` is the 0-based sample count since the start (or ``reset()``),
     ``onset`` the estimated first changed sample, ``jump`` the mean of
     ``x - mu0`` from ``onset`` to ``index``, ``sign`` its sign and
-    ``statistic`` the value ``g_k``.
+    ``statistic`` the value ``g_k``.  Units: ``index`` and ``onset`` in
+    samples, ``jump`` in the units of the signal, ``statistic`` a
+    log-likelihood ratio (dimensionless; Basseville & Nikiforov 1993,
+    Sec. 2.4.3).
+
+    Examples
+    --------
+    >>> a = GLRDetector(mu0=0.0, sigma=1.0, threshold=1.0).update(2.0)
+    >>> a.index, a.onset, a.jump, str(a.sign), a.statistic
+    (0, 0, 2.0, '+', 2.0)
     """
 
     index: int
@@ -203,6 +222,9 @@ class GLRDetector:
 
     Notes
     -----
+    The statistic of :func:`glr` (Basseville & Nikiforov 1993, Sec. 2.4.3,
+    eq. 2.4.35 with known ``sigma``), updated one sample at a time:
+    ``g_k = max_j (P_{k+1} - P_j)**2 / (2 sigma**2 (k - j + 1))``.
     ``update`` costs O(number of hull vertices), about ``2 ln n`` for
     fault-free data, amortised; memory is O(window) or O(log n).  The
     arithmetic is the one of :func:`glr`, so batch and streaming agree.
@@ -321,8 +343,8 @@ class GLRDetector:
         bD = 0.0
 
         def value(D: float, n: int) -> float:
-            if nu_m == 0.0:
-                return D * D / (two_s2 * n)
+            if nu_m == 0.0:              # D**2 / n; scaled by 1 / (2 sigma**2) below
+                return D * D / n
             a = abs(D)
             if a >= n * nu_m:
                 return D * D / (two_s2 * n)
@@ -368,6 +390,8 @@ class GLRDetector:
                             if v > best or (v == best and j > bj):
                                 best, bj, bD = v, j, D
                         t = nt
+        if nu_m == 0.0:
+            best = best / two_s2
         return best, bj, bD
 
     def update(self, x_k: float) -> Alarm | None:
@@ -377,6 +401,22 @@ class GLRDetector:
         ----------
         x_k : float
             The new sample (finite), in the units of the signal.
+
+        Returns
+        -------
+        Alarm or None
+            ``Alarm(index, onset, jump, sign, statistic)`` (index and onset in
+            samples, jump in signal units, statistic dimensionless) when
+            ``g_k >= threshold`` (Basseville & Nikiforov 1993, Sec. 2.4.3).
+
+        Examples
+        --------
+        >>> det = GLRDetector(mu0=1.0, sigma=0.5, threshold=3.0)
+        >>> det.update(1.0) is None, det.statistic
+        (True, 0.0)
+        >>> a = det.update(2.5)          # (2.5 - 1)**2 / (2 * 0.25 * 1) = 4.5
+        >>> a.index, a.onset, a.jump, a.statistic
+        (1, 1, 1.5, 4.5)
         """
         xv = float(x_k)
         if not math.isfinite(xv):
@@ -402,9 +442,12 @@ class GLRDetector:
 
 def _values(D: np.ndarray, n: np.ndarray, two_s2: float, s2: float, nu_m: float,
             half: float) -> np.ndarray:
-    """Candidate log-likelihood ratios, the same arithmetic as GLRDetector."""
+    """Candidate log-likelihood ratios, the same arithmetic as GLRDetector.
+
+    Without a minimum jump the values are ``D**2 / n``, to be divided by
+    ``2 sigma**2`` once the maximum is found (one pass fewer per candidate)."""
     if nu_m == 0.0:
-        return D * D / (two_s2 * n)
+        return D * D / n
     a = np.abs(D)
     return np.where(a >= n * nu_m, D * D / (two_s2 * n), (nu_m * a - n * half) / s2)
 
@@ -424,105 +467,133 @@ def _glr_windowed(P: np.ndarray, M: int, two_s2: float, s2: float, nu_m: float,
         np.copyto(seg, v, where=better)
         np.copyto(bestL[L - 1:], L, where=better)
     onset = np.arange(N) - bestL + 1
+    if nu_m == 0.0:
+        best = best / two_s2
     return best, onset
 
 
 _WINDOW_VECTOR_MAX = 2048   # larger finite windows use the streaming hull
 _BLOCK = 32          # samples per block of the exact batch GLR
 _CHUNK = 8192        # blocks whose own hulls are found together
-_FLAG_MIN_BLOCKS = 64  # below this many blocks the chain takes every point
-_BRUTE_MAX = 256      # up to this many samples the exact GLR is a plain brute force
-_EVAL_SAMPLES = 4096  # samples evaluated together (temporaries stay in cache)
+_BRUTE_MAX = 128      # up to this many samples the exact GLR is a plain brute force
+_EVAL_SAMPLES = 8192  # samples evaluated together (temporaries stay in cache)
 
 
-def _lower_hull_flags(Y: np.ndarray) -> np.ndarray:
-    """Vertices of the lower hull of each row of Y (points (t, Y[b, t])).
+def _thin(idx: np.ndarray, y: np.ndarray, B: int, upper: bool,
+          rounds: int = 8) -> tuple[np.ndarray, np.ndarray]:
+    """Drop points that cannot be hull vertices of any block-boundary prefix.
 
-    The monotone chain of :meth:`GLRDetector._push`, run in lockstep over all
-    rows (one numpy step per sample and pop), same arithmetic."""
-    nb, B = Y.shape
-    stk = np.zeros((nb, B), dtype=np.int64)
-    cnt = np.zeros(nb, dtype=np.int64)
-    rows = np.arange(nb)
-    for t in range(B):
-        yt = Y[:, t]
-        act = rows[cnt >= 2]
-        while act.size:
-            c = cnt[act]
-            ia = stk[act, c - 2]
-            ib = stk[act, c - 1]
-            ya = Y[act, ia]
-            yb = Y[act, ib]
-            pop = (yb - ya) * (t - ib) >= (yt[act] - yb) * (ib - ia)
-            act = act[pop]
-            cnt[act] -= 1
-            act = act[cnt[act] >= 2]
-        stk[rows, cnt] = t
-        cnt += 1
-    flags = np.zeros((nb, B), dtype=bool)
-    keep = np.arange(B)[None, :] < cnt[:, None]
-    flags[np.broadcast_to(rows[:, None], (nb, B))[keep], stk[keep]] = True
-    return flags
+    A point ``t`` on or above (lower hull; below for the upper hull) the chord
+    of two other points ``a < t < c`` is no vertex of the hull of any set that
+    holds ``a`` and ``c``; with ``c`` in the block of ``t`` this holds for every
+    prefix that ends at a block boundary after ``t``.  The test of
+    :meth:`GLRDetector._push`, applied to the neighbours among the remaining
+    points, a few vectorised rounds."""
+    yv = y[idx]
+    for _ in range(rounds):
+        if idx.size < 3:
+            break
+        a, t, c = idx[:-2], idx[1:-1], idx[2:]
+        ya, yt, yc = yv[:-2], yv[1:-1], yv[2:]
+        lhs = (yt - ya) * (c - t)
+        rhs = (yc - yt) * (t - a)
+        drop = (lhs <= rhs) if upper else (lhs >= rhs)
+        drop &= (c // B) == (t // B)
+        if not drop.any():
+            break
+        keep = np.ones(idx.size, dtype=bool)
+        keep[1:-1] = ~drop
+        idx, yv = idx[keep], yv[keep]
+    return idx, yv
 
 
-def _block_candidates(y: np.ndarray, nb: int, B: int) -> Iterator[list[int]]:
-    """Candidate onsets before each block (yielded in block order): the rising
-    part of the lower hull and the falling part of the upper hull of the
-    prefix, latest first."""
+def _block_candidates(y: np.ndarray, nb: int, B: int,
+                      step: int) -> Iterator[tuple[list[int], list[int]]]:
+    """Candidate onsets before each block, ``step`` blocks at a time.
+
+    Yields ``(flat, lens)``: the candidates of consecutive blocks concatenated
+    (each block's latest first) and their counts.  The candidates before block
+    ``b`` are the rising part of the lower hull and the falling part of the
+    upper hull of the prefix ``(j, P_j), j < bB``.  The rising part is the
+    lower hull of the points from the last minimum of the prefix on, so the
+    chain keeps only that part (a new minimum restarts it); a point can only
+    ever join it if it is below every later point of its own block, which
+    prefilters the chain input with numpy.  The falling part of the upper hull is the mirror image.
+    """
     lj: list[int] = []
     lp: list[float] = []
     uj: list[int] = []
     up: list[float] = []
-    yield []
+    lmin = math.inf                                # value of the last minimum
+    umax = -math.inf                               # value of the last maximum
+    flat: list[int] = []
+    lens: list[int] = [0]                           # block 0: nothing before it
     full = nb - 1                                  # blocks that precede another block
     for c0 in range(0, full, _CHUNK):
         c1 = min(full, c0 + _CHUNK)
         Y = y[c0 * B: c1 * B].reshape(c1 - c0, B)
-        if c1 - c0 > _FLAG_MIN_BLOCKS:     # prefilter: vertices of each block's own hulls
-            lo_arr = np.flatnonzero(_lower_hull_flags(Y)) + c0 * B
-            up_arr = np.flatnonzero(_lower_hull_flags(-Y)) + c0 * B
-        else:                               # few blocks: the chain alone is cheaper
-            lo_arr = up_arr = np.arange(c0 * B, c1 * B)
+        lo_ok = np.ones(Y.shape, dtype=bool)       # strictly below the rest of its block
+        up_ok = np.ones(Y.shape, dtype=bool)       # strictly above the rest of its block
+        np.less(Y[:, :-1], np.minimum.accumulate(Y[:, :0:-1], axis=1)[:, ::-1],
+                out=lo_ok[:, :-1])
+        np.greater(Y[:, :-1], np.maximum.accumulate(Y[:, :0:-1], axis=1)[:, ::-1],
+                   out=up_ok[:, :-1])
+        lo_arr, lo_v = _thin(np.flatnonzero(lo_ok) + c0 * B, y, B, upper=False)
+        up_arr, up_v = _thin(np.flatnonzero(up_ok) + c0 * B, y, B, upper=True)
         lo_idx, up_idx = lo_arr.tolist(), up_arr.tolist()
-        lo_y, up_y = y[lo_arr].tolist(), y[up_arr].tolist()
+        lo_y, up_y = lo_v.tolist(), up_v.tolist()
         ends = np.arange(c0 + 1, c1 + 1) * B
         lo_cut = np.searchsorted(lo_arr, ends).tolist()
         up_cut = np.searchsorted(up_arr, ends).tolist()
         il = iu = 0
-        lpop, lapp, ppop, papp = lj.pop, lj.append, lp.pop, lp.append
-        upop, uapp, qpop, qapp = uj.pop, uj.append, up.pop, up.append
         for b in range(c1 - c0):
-            for j, p in zip(lo_idx[il: lo_cut[b]], lo_y[il: lo_cut[b]], strict=True):   # lower hull
-                while len(lj) >= 2:
-                    jb = lj[-1]
-                    pb = lp[-1]
-                    if (pb - lp[-2]) * (j - jb) >= (p - pb) * (jb - lj[-2]):
-                        lpop()
-                        ppop()
-                    else:
-                        break
-                lapp(j)
-                papp(p)
-            il = lo_cut[b]
-            for j, p in zip(up_idx[iu: up_cut[b]], up_y[iu: up_cut[b]], strict=True):   # upper hull
-                while len(uj) >= 2:
-                    jb = uj[-1]
-                    pb = up[-1]
-                    if (pb - up[-2]) * (j - jb) <= (p - pb) * (jb - uj[-2]):
-                        upop()
-                        qpop()
-                    else:
-                        break
-                uapp(j)
-                qapp(p)
-            iu = up_cut[b]
-            t = len(lj) - 1
-            while t > 0 and lp[t] > lp[t - 1]:
-                t -= 1
-            v = len(uj) - 1
-            while v > 0 and up[v] < up[v - 1]:
-                v -= 1
-            yield sorted(lj[t:] + uj[v:], reverse=True)
+            e = lo_cut[b]
+            for t in range(il, e):                  # rising lower hull
+                j = lo_idx[t]
+                p = lo_y[t]
+                if p > lmin:
+                    while len(lj) >= 2:
+                        jb = lj[-1]
+                        pb = lp[-1]
+                        if (pb - lp[-2]) * (j - jb) >= (p - pb) * (jb - lj[-2]):
+                            del lj[-1], lp[-1]
+                        else:
+                            break
+                    lj.append(j)
+                    lp.append(p)
+                else:                       # a new (last) minimum: restart
+                    lj = [j]
+                    lp = [p]
+                    lmin = p
+            il = e
+            e = up_cut[b]
+            for t in range(iu, e):                  # falling upper hull
+                j = up_idx[t]
+                p = up_y[t]
+                if p < umax:
+                    while len(uj) >= 2:
+                        jb = uj[-1]
+                        pb = up[-1]
+                        if (pb - up[-2]) * (j - jb) <= (p - pb) * (jb - uj[-2]):
+                            del uj[-1], up[-1]
+                        else:
+                            break
+                    uj.append(j)
+                    up.append(p)
+                else:                       # a new (last) maximum: restart
+                    uj = [j]
+                    up = [p]
+                    umax = p
+            iu = e
+            cand = lj + uj
+            cand.sort(reverse=True)
+            flat += cand
+            lens.append(len(cand))
+            if len(lens) == step:
+                yield flat, lens
+                flat, lens = [], []
+    if lens:
+        yield flat, lens
 
 
 def _glr_exact(P: np.ndarray, two_s2: float, s2: float, nu_m: float,
@@ -534,63 +605,91 @@ def _glr_exact(P: np.ndarray, two_s2: float, s2: float, nu_m: float,
     which only the rising part of the lower hull and the falling part of the
     upper hull of the prefix ``(j, P_j), j < bB`` can maximise (module notes).
     The prefix hulls at block boundaries come from a monotone chain run over
-    the vertices of each block's own hulls.
+    prefiltered points (:func:`_block_candidates`).  Arrays are laid out
+    ``(t, b)`` (position in block, block) so that every numpy pass runs over
+    contiguous rows of many blocks.
     """
     N = P.size - 1
     B = _BLOCK
     nb = -(-N // B)
-    y = P[:N]
-    # ---- prefix hulls at block boundaries -> candidate onsets per block
-    cands = _block_candidates(y, nb, B)        # generator: memory O(chunk)
-    # ---- evaluate block by block (chunks of blocks that fit in cache)
-    stat = np.empty(nb * B)
-    onset = np.empty(nb * B, dtype=np.int64)
+    step = max(1, _EVAL_SAMPLES // B)
+    cands = _block_candidates(P[:N], nb, B, step)        # generator: memory O(chunk)
+    stat = np.empty((nb, B))
+    onset = np.empty((nb, B), dtype=np.int64)
     Pk = np.zeros(nb * B + 1)
     Pk[: N + 1] = P
-    Q = Pk[1:].reshape(nb, B)            # Q[b, t] = P[bB + t + 1]   (current sums)
-    Yb = Pk[:-1].reshape(nb, B)          # Yb[b, t] = P[bB + t]      (onset points)
-    kf = np.arange(1, nb * B + 1, dtype=float).reshape(nb, B)   # k + 1
-    step = max(1, _EVAL_SAMPLES // B)
+    QT = np.ascontiguousarray(Pk[1:].reshape(nb, B).T)     # QT[t, b] = P[bB + t + 1]
+    YT = np.ascontiguousarray(Pk[:-1].reshape(nb, B).T)    # YT[t, b] = P[bB + t]
+    KT = np.arange(1, nb * B + 1, dtype=float).reshape(nb, B).T   # k + 1
+    plain = nu_m == 0.0
+    buf = np.empty((B, step))
+    nbuf = np.empty((B, step))
+    mask = np.empty((B, step), dtype=bool)
     for c0 in range(0, nb, step):
         c1 = min(nb, c0 + step)
-        q = Q[c0:c1]
-        yb = Yb[c0:c1]
+        R = c1 - c0
+        q = QT[:, c0:c1]
+        yb = YT[:, c0:c1]
+        kb = KT[:, c0:c1]
         # (i) onsets in the same block: L = k - j + 1 = 1..t+1
-        best = np.full(q.shape, -np.inf)
-        bestL = np.ones(q.shape, dtype=np.int64)
+        best = np.full((B, R), -np.inf)
+        bestL = np.ones((B, R), dtype=np.int64)
         for L in range(1, B + 1):
-            D = q[:, L - 1:] - yb[:, : B - L + 1]
-            v = _values(D, np.float64(L), two_s2, s2, nu_m, half)
-            seg = best[:, L - 1:]
-            better = v > seg
-            np.copyto(seg, v, where=better)
-            np.copyto(bestL[:, L - 1:], L, where=better)
-        kb = kf[c0:c1]
+            m = B - L + 1
+            D = np.subtract(q[L - 1:], yb[:m], out=buf[:m, :R])
+            if plain:
+                np.multiply(D, D, out=D)
+                v = np.divide(D, L, out=D)
+            else:
+                v = _values(D, np.float64(L), two_s2, s2, nu_m, half)
+            seg = best[L - 1:]
+            better = np.greater(v, seg, out=mask[:m, :R])
+            np.maximum(seg, v, out=seg)
+            np.copyto(bestL[L - 1:], L, where=better)
         bj = (kb - bestL).astype(np.int64)
-        # (ii) hull candidates before the block, latest first; rows padded with
-        # their own first candidate (a duplicate changes neither max nor argmax)
-        rows = list(itertools.islice(cands, c1 - c0))
-        width = max(map(len, rows))
+        # (ii) hull candidates before the block, latest first (strict '>' keeps
+        # the latest of equal values); rows padded with their own last
+        # candidate (a duplicate changes neither max nor argmax)
+        flat, lens = next(cands)
+        ln = np.array(lens, dtype=np.int64)
+        width = int(ln.max())
         if width:
-            J = np.empty((c1 - c0, width), dtype=np.int64)
-            for i, cb in enumerate(rows):
-                if cb:
-                    J[i, : len(cb)] = cb
-                    J[i, len(cb):] = cb[0]
-                else:                    # block 0: nothing before it; j = 0 is harmless
-                    J[i] = 0
-            D = q[:, :, None] - P[J][:, None, :]
-            n = kb[:, :, None] - J.astype(float)[:, None, :]
-            v = _values(D, n, two_s2, s2, nu_m, half)
-            a = np.argmax(v, axis=2)                         # first = latest onset
-            cv = np.take_along_axis(v, a[:, :, None], axis=2)[:, :, 0]
-            cj = np.take_along_axis(J, a, axis=1)
-            win = cv > best
-            np.copyto(best, cv, where=win)
-            np.copyto(bj, cj, where=win)
-        stat[c0 * B: c1 * B] = best.ravel()
-        onset[c0 * B: c1 * B] = bj.ravel()
-    return stat[:N], onset[:N]
+            # blocks sorted by candidate count (descending): candidate c is
+            # evaluated on the leading blocks that have one (no padding)
+            order = np.argsort(-ln, kind="stable")
+            lo = ln[order]
+            first = (np.cumsum(ln) - ln)[order]
+            fa = np.array(flat, dtype=np.int64)
+            cnt = np.count_nonzero(lo[None, :] > np.arange(width)[:, None], axis=1)
+            qs = q[:, order]
+            ks = kb[:, order]
+            bs = best[:, order]
+            js = bj[:, order]
+            D = buf[:, :R]
+            n = nbuf[:, :R]
+            better = mask[:, :R]
+            for c in range(width):
+                r = int(cnt[c])
+                jc = fa[first[:r] + c]
+                Dc = np.subtract(qs[:, :r], P[jc], out=D[:, :r])
+                nc = np.subtract(ks[:, :r], jc.astype(float), out=n[:, :r])
+                if plain:
+                    np.multiply(Dc, Dc, out=Dc)
+                    v = np.divide(Dc, nc, out=Dc)
+                else:
+                    v = _values(Dc, nc, two_s2, s2, nu_m, half)
+                bc = bs[:, :r]
+                up = np.greater(v, bc, out=better[:, :r])
+                np.maximum(bc, v, out=bc)
+                np.copyto(js[:, :r], jc, where=up)
+            best[:, order] = bs
+            bj[:, order] = js
+        stat[c0:c1] = best.T
+        onset[c0:c1] = bj.T
+    stat = stat.ravel()[:N]
+    if plain:
+        stat = stat / two_s2
+    return stat, onset.ravel()[:N]
 
 
 def _glr_loop(r: np.ndarray, det: GLRDetector) -> tuple[np.ndarray, np.ndarray]:
@@ -639,8 +738,9 @@ def glr(x: np.ndarray, mu0: float, sigma: float, threshold: float,
     Cost: a finite ``window <= 2048`` is a vectorised sliding brute force,
     O(N window); a longer finite window runs the hull detector sample by
     sample; the exact GLR evaluates, per block of 32 samples, the onsets in
-    the block and the O(log N) hull candidates before it (about 1e6
-    samples/s).  Ties go to the latest onset.
+    the block and the O(log N) hull candidates before it (about 1.5e6
+    samples/s on one core; the hull chain at block boundaries runs on
+    prefiltered points only).  Ties go to the latest onset.
 
     Examples
     --------

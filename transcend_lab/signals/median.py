@@ -73,6 +73,10 @@ def median_filter(x: np.ndarray, length: int = 5) -> np.ndarray:
     equals ``scipy.signal.medfilt`` there and is faster (scipy #9680).
     The filter is not causal: online, ``y[i]`` is available ``m`` samples
     after ``x[i]`` (a delay of 0.04 s for length 5 at 50 Hz).
+    Source: the median pre-filter of Manders et al. (2000), Sec. III-A
+    (length 5, to remove spikes before the GLR); the GLR that follows needs the
+    long-run variance of the filtered noise (:func:`long_run_variance`;
+    Basseville & Nikiforov 1993, Sec. 2.4.3 assume independent samples).
 
     Examples
     --------
@@ -104,7 +108,9 @@ def long_run_variance(x: np.ndarray, batch: int | None = None) -> float:
 
     The long-run variance ``lim n Var(mean of n samples) = sum_k gamma_k`` is
     the variance per sample that the GLR and CUSUM sums see when the noise is
-    correlated (e.g. after :func:`median_filter`).
+    correlated (e.g. after :func:`median_filter`). Use ``sigma = sqrt(V)`` in
+    :func:`transcend_lab.signals.glr.glr` (Basseville & Nikiforov 1993,
+    Sec. 2.4.3, with the i.i.d. variance replaced by the long-run one).
 
     Parameters
     ----------
