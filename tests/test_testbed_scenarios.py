@@ -55,9 +55,13 @@ def test_large_leak(large):
     assert p2_0 - _at(large, "P2", T_F + 1.0) >= 30.0
     # ... visibly abrupt within the first 1 s diagnosis step: > 5 kPa within 0.1 s
     assert p2_0 - _at(large, "P2", T_F + 0.1) > 5.0
-    # the drain stops when the gauge pressure at the tee reaches zero: P2 ends
-    # between atmospheric and atmospheric + the radiator's head (a few kPa)
-    assert 101.3 <= _at(large, "P2", T_F + 20.0) <= 115.0
+    # the valve closes 2 s after opening, before the drain has reached atmospheric
+    # pressure: P2 then stays put, above atmospheric and below its level at closing
+    # plus the leak flow's pressure drop it no longer carries (a few kPa)
+    p_close = _at(large, "P2", T_F + 2.0)
+    assert 101.3 < _at(large, "P2", T_F + 20.0) < p_close + 5.0
+    assert abs(_at(large, "P2", 59.0) - _at(large, "P2", T_F + 20.0)) < 0.5
+    assert p_close < p2_0 - 50.0  # most of the drop happened while the valve was open
     for k in ("T1", "T2"):
         t0 = _at(large, k, T_F - DT)
         assert abs(_at(large, k, T_F + 10.0) - t0) < 1.0

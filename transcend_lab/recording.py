@@ -83,7 +83,7 @@ def _validate(frame: pd.DataFrame, meta: dict[str, Any], source: str,
         nan = ~np.isfinite(arr)
         if nan.any():
             i = int(np.flatnonzero(nan)[0])
-            raise _fail(source, c, i, f"missing or non-finite value ({arr[i]!r})")
+            raise _fail(source, c, i, f"missing or non-finite value ({float(arr[i])!r})")
         out[c] = arr
     t = out["time"]
     if len(t) < 2:
@@ -91,7 +91,8 @@ def _validate(frame: pd.DataFrame, meta: dict[str, Any], source: str,
     d = np.diff(t)
     if (d <= 0).any():
         i = int(np.flatnonzero(d <= 0)[0]) + 1
-        raise _fail(source, "time", i, f"time not increasing ({t[i - 1]!r} then {t[i]!r})")
+        raise _fail(source, "time", i,
+                    f"time not increasing ({float(t[i - 1])!r} then {float(t[i])!r})")
     meta = dict(meta)
     dt_inf = float(np.median(d))
     dt = meta.get("sample_time")
@@ -106,7 +107,7 @@ def _validate(frame: pd.DataFrame, meta: dict[str, Any], source: str,
     off = np.abs(d - dt) > tol
     if off.any():
         i = int(np.flatnonzero(off)[0]) + 1
-        raise _fail(source, "time", i, f"non-uniform sampling: step {d[i - 1]!r} s, "
+        raise _fail(source, "time", i, f"non-uniform sampling: step {float(d[i - 1])!r} s, "
                     f"expected {dt!r} s")
     meta["sample_time"] = dt
     units = dict(meta.get("units") or {})
@@ -134,7 +135,8 @@ def _validate(frame: pd.DataFrame, meta: dict[str, Any], source: str,
     if not (a < b) or a < t[0] - dt / 2 or b > t[-1] + dt / 2:
         r = int(np.searchsorted(t, b if a >= t[0] - dt / 2 else a))
         raise _fail(source, "time", min(r, len(t) - 1),
-                    f"nominal_window {[a, b]} outside the record [{t[0]!r}, {t[-1]!r}] s")
+                    f"nominal_window {[a, b]} outside the record [{float(t[0])!r}, "
+                    f"{float(t[-1])!r}] s")
     meta["nominal_window"] = [a, b]
     meta.setdefault("fault", None)
     f = meta["fault"]

@@ -9,7 +9,7 @@ and each record's ``fault`` is the DESIGN.md section 7 fault string
 scenario                    fault         size (meaning)                          duration
 ==========================  ============  ======================================  ========
 nominal                     --            --                                      120 s
-large_leak                  Rleak-        8 mm gate valve, 0.1 s ramp, open 3 s   60 s
+large_leak                  Rleak-        8 mm gate valve, 0.1 s ramp, open 2 s   60 s
 small_leak                  Rleak-        1.5 mm ball valve, 0.5 s ramp, left open 60 s
 radiator_leak               Rleak_rad-    3 mm hole in the top tank               60 s
 radiator_clog               Rrad+         k_rad x 4                               60 s
@@ -25,9 +25,15 @@ pump_inertia                Ipump+        I_e x 3, momentum conserved           
 ==========================  ============  ======================================  ========
 
 Every fault is injected at 10 s after the plant has been started in its
-steady state; the nominal window is [0, 8] s.  Parameter faults are steps
+steady state; the nominal window is [0, 8] s (the fault-free runs: the first
+20 % of the run, [0, 24] s for the 120 s nominal scenario).  Parameter faults are steps
 (the research note's section 3.10 transients), the two leaks open on the
-valve ramps of the paper's experiments (Sec. IV).  The noise-free plant
+valve ramps of the paper's experiments (Sec. IV).  The gate valve closes 2 s
+after it opened, while the coolant is still draining (P2 falling ~15 kPa/s):
+the paper's "monitoring is suspended earlier because of the dynamics that
+result from closing the valve" (refinement complete at step 2).  Closed after
+3 s, the drain would already have ended at atmospheric pressure and the
+closing would have no visible effect.  The noise-free plant
 trajectory is cached per (scenario, overrides), so runs with different seeds
 only redraw the sensor noise.
 
@@ -107,10 +113,10 @@ def _sc(name: str, fault: str, size: float, unit: str, duration: float, desc: st
 #: Every scenario by name (see the module table).
 SCENARIOS: dict[str, Scenario] = {s.name: s for s in (
     Scenario("nominal", None, None, None, "", 120.0,
-             "nominal idle, no load, thermostat regulating", (0.0, 8.0)),
+             "nominal idle, no load, thermostat regulating", (0.0, 24.0)),
     _sc("large_leak", "Rleak-", 8.0, "leak diameter [mm]", 60.0,
-        "large leak, lower hose, gate valve 8 mm opened in 0.1 s, closed after 3 s",
-        ramp=0.1, open_for=3.0),
+        "large leak, lower hose, gate valve 8 mm opened in 0.1 s, closed after 2 s",
+        ramp=0.1, open_for=2.0),
     _sc("small_leak", "Rleak-", 1.5, "leak diameter [mm]", 60.0,
         "small leak, lower hose, ball valve 1.5 mm opened in 0.5 s, left open", ramp=0.5),
     _sc("radiator_leak", "Rleak_rad-", 3.0, "leak diameter [mm]", 60.0,
@@ -354,8 +360,9 @@ def simulate(scenario: str | Scenario, seed: int = 0, **overrides: Any) -> Recor
         fault = {"name": sc.fault, "time": t_f, "size": r["size"], "size_unit": sc.size_unit,
                  "ramp": r["ramp"], "open_for": r["open_for"]}
     else:
-        win, fault = sc.nominal_window, None
-        win = (win[0], min(win[1], 0.2 * r["duration"])) if win[1] > r["duration"] else win
+        # fault-free run: the first 20 % (DESIGN.md section 5 default); an 8 s window
+        # leaves the GLR sigma too uncertain (5 of 40 ten-minute runs false-alarmed)
+        win, fault = (0.0, 0.2 * r["duration"]), None
     units = {s.name: s.unit for s in specs if s.name in meas}
     meta = {"units": units, "fault": fault, "source": "simulated",
             "description": sc.description, "scenario": sc.name, "seed": int(seed),
