@@ -121,3 +121,38 @@ def test_mc_arl_rises_with_h_and_falls_with_window():
 def test_bad_input(call, word):
     with pytest.raises(ValueError, match=word):
         call()
+
+
+@pytest.mark.parametrize("call, word", [
+    (lambda: glr_arl(5.0, window=2.5), "window"), (lambda: glr_threshold(1e4, window="50"),
+                                                    "window"),
+    (lambda: glr_arl("5"), "threshold"), (lambda: glr_threshold(None), "arl0"),
+    (lambda: cusum_arl(5.0, "1", 1.0), "jump"), (lambda: cusum_threshold(500.0, 1.0, "1"),
+                                                  "sigma"),
+    (lambda: siegmund_nu("a"), "x"),
+])
+def test_wrong_type_raises_type_error(call, word):
+    """Wrong type -> TypeError, wrong value -> ValueError (common conventions)."""
+    with pytest.raises(TypeError, match=word):
+        call()
+
+
+def test_window_one_is_exact():
+    """window=1: g_k = r_k**2 / 2 i.i.d., so ARL0 = 1 / P(|Z| >= sqrt(2h)) exactly."""
+    # P(|Z| >= 2) = 0.0455003 (normal table), h = 2**2 / 2 = 2
+    assert glr_arl(2.0, window=1) == pytest.approx(1 / 0.0455003, rel=1e-5)
+    # P(|Z| >= 3) = 0.00269980, h = 4.5
+    assert glr_arl(4.5, window=1) == pytest.approx(1 / 0.0026998, rel=1e-4)
+    for arl0 in (5.0, 370.4, 1.8e5):
+        assert glr_arl(glr_threshold(arl0, window=1), window=1) == pytest.approx(arl0, rel=1e-9)
+    # 1 / 370.4 = P(|Z| >= 3): h = 4.5
+    assert glr_threshold(1 / 0.0026998, window=1) == pytest.approx(4.5, rel=1e-4)
+    with pytest.raises(ValueError, match="arl0"):
+        glr_threshold(1.0, window=1)
+    # Monte Carlo with the detector itself: run lengths between alarms are geometric
+    h = 3.0
+    x = np.random.default_rng(11).normal(size=400_000)
+    alarms = np.count_nonzero(glr(x, 0.0, 1.0, h, window=1).statistic >= h)
+    assert x.size / alarms == pytest.approx(glr_arl(h, window=1), rel=0.03)
+    # and window 1 is the lowest threshold for a given ARL0 (ARL falls with the window)
+    assert glr_threshold(1.8e5, window=1) < glr_threshold(1.8e5, window=3)

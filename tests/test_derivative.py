@@ -141,7 +141,6 @@ def test_frequency_response_against_closed_form():
     (lambda: derivative_filter(2, order=2), "length"),
     (lambda: derivative_filter(3, order=1, degree=3), "length"),
     (lambda: derivative_filter(5, order=2, degree=1), "degree"),
-    (lambda: derivative_filter(5.0), "length"),
     (lambda: estimate_derivative([], 0.1, 3), "x"),
     (lambda: estimate_derivative([0.0, math.nan, 1.0], 0.1, 3), "x"),
     (lambda: estimate_derivative([0.0, 1.0, 2.0], 0.0, 3), "dt"),
@@ -150,5 +149,37 @@ def test_frequency_response_against_closed_form():
      "recursive"),
 ])
 def test_bad_input(call, word):
+    with pytest.raises(ValueError, match=word):
+        call()
+
+
+@pytest.mark.parametrize("call, word", [
+    (lambda: derivative_filter(5.0), "length"),
+    (lambda: derivative_filter(5, order=1.0), "order"),
+    (lambda: derivative_filter(5, degree="2"), "degree"),
+    (lambda: derivative_filter(True), "length"),
+    (lambda: noise_gain(["a", "b"]), "h"),
+    (lambda: frequency_response([0.5, -0.5], n=8.0), "n"),
+    (lambda: ideal_response(np.array([0.5]), order=1.5), "order"),
+    (lambda: difference_response(["x"]), "omega"),
+    (lambda: estimate_derivative([0.0, 1.0, 2.0], "0.1", 3), "dt"),
+    (lambda: estimate_derivative([0.0, 1.0, 2.0], 0.1, 3.0), "length"),
+    (lambda: estimate_derivative([0.0, 1.0, 2.0], 0.1, 3, method=1), "method"),
+    (lambda: estimate_derivative([0.0, 1.0, 2.0], 0.1, 3, method="recursive", anchor=8.0),
+     "anchor"),
+    (lambda: estimate_derivative(["a", "b", "c"], 0.1, 3), "x"),
+])
+def test_wrong_type_raises_type_error(call, word):
+    """Wrong type -> TypeError, wrong value -> ValueError (common conventions)."""
+    with pytest.raises(TypeError, match=word):
+        call()
+
+
+@pytest.mark.parametrize("call, word", [
+    (lambda: noise_gain([]), "h"), (lambda: noise_gain([[1.0]]), "h"),
+    (lambda: noise_gain([1.0, math.nan]), "h"), (lambda: frequency_response([1.0], n=0), "n"),
+    (lambda: ideal_response(np.array([0.5]), order=-1), "order"),
+])
+def test_wrong_value_raises_value_error(call, word):
     with pytest.raises(ValueError, match=word):
         call()

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import importlib
 import math
 
 import numpy as np
@@ -247,7 +248,7 @@ def test_three_sigma_step_facts():
     (dict(x=[]), "x"), (dict(x=[0.0, math.nan]), "x"), (dict(x=[[1.0]]), "x"),
     (dict(sigma=0.0), "sigma"), (dict(sigma=-1.0), "sigma"), (dict(sigma=math.inf), "sigma"),
     (dict(threshold=0.0), "threshold"), (dict(threshold=-2.0), "threshold"),
-    (dict(window=0), "window"), (dict(window=2.5), "window"), (dict(window=True), "window"),
+    (dict(window=0), "window"), (dict(window=-3), "window"),
     (dict(min_jump=-0.1), "min_jump"), (dict(mu0=math.nan), "mu0"),
 ])
 def test_glr_bad_input(kwargs, word):
@@ -259,6 +260,35 @@ def test_glr_bad_input(kwargs, word):
         args.pop("x")
         with pytest.raises(ValueError, match=word):
             GLRDetector(**args)
+
+
+@pytest.mark.parametrize("kwargs, word", [
+    (dict(window=2.5), "window"), (dict(window=True), "window"), (dict(window="5"), "window"),
+    (dict(sigma="1"), "sigma"), (dict(threshold=None), "threshold"), (dict(mu0="0"), "mu0"),
+    (dict(min_jump=[0.1]), "min_jump"), (dict(x=["a", "b"]), "x"),
+])
+def test_glr_wrong_type(kwargs, word):
+    """Wrong type -> TypeError, wrong value -> ValueError (common conventions)."""
+    args = dict(x=[0.0, 1.0], mu0=0.0, sigma=1.0, threshold=5.0)
+    args.update(kwargs)
+    with pytest.raises(TypeError, match=word):
+        glr(**args)
+    if "x" not in kwargs:
+        args.pop("x")
+        with pytest.raises(TypeError, match=word):
+            GLRDetector(**args)
+
+
+def test_streaming_and_cusum_wrong_type():
+    det = GLRDetector(0.0, 1.0, 5.0)
+    for bad in ("1.0", None, [1.0]):
+        with pytest.raises(TypeError, match="x_k"):
+            det.update(bad)
+    assert det.update(np.float32(1.0)) is None and det.update(2) is None   # numbers are fine
+    with pytest.raises(TypeError, match="jump"):
+        cusum([0.0], 0.0, "1", 1.0, 5.0)
+    with pytest.raises(TypeError, match="sigma"):
+        cusum([0.0], 0.0, 1.0, None, 5.0)
 
 
 def test_bad_input_streaming_and_cusum():
@@ -273,6 +303,49 @@ def test_bad_input_streaming_and_cusum():
         cusum([0.0], 0.0, 1.0, 1.0, 0.0)
     with pytest.raises(ValueError, match="x"):
         cusum([], 0.0, 1.0, 1.0, 1.0)
+
+
+@pytest.mark.parametrize("chunk", [None, 97])
+def test_windowed_batch_across_chunks(chunk, monkeypatch):
+    """The chunked sliding brute force (window <= 2048) against the streaming hull
+    detector (a different algorithm, same arithmetic) and a direct brute force at
+    samples around chunk boundaries; chunk 97 also has windows longer than a chunk."""
+    glr_mod = importlib.import_module("transcend_lab.signals.glr")   # the module, not glr()
+    if chunk is not None:
+        monkeypatch.setattr(glr_mod, "_WINDOW_CHUNK", chunk)
+    C = glr_mod._WINDOW_CHUNK
+    rng = np.random.default_rng(21)
+    n = 2 * C + 300
+    x = rng.integers(-4, 5, size=n) / 4.0            # grid data: exact ties
+    x[n // 2:] += 0.25
+    P = np.concatenate(([0.0], np.cumsum(x)))
+    for window, nu_m in ((1, 0.0), (250, 0.0), (250, 0.3), (300, 0.0)):
+        res = glr(x, 0.0, 1.0, 1e9, window=window, min_jump=nu_m)
+        stat, onset, _ = stream(x, 0.0, 1.0, 1e9, window, nu_m)
+        np.testing.assert_allclose(stat, res.statistic, rtol=1e-12, atol=0)
+        if nu_m == 0.0:
+            np.testing.assert_array_equal(onset, res.argmax)
+        else:
+            # with min_jump the linear branch nu_m |D| - L nu_m**2 / 2 has ties that
+            # are exact on paper but not in floating point (0.3 * 52.75 ...): the
+            # hull may drop a collinear onset that the brute force prefers by an
+            # ulp.  Both onsets must attain the maximum to rounding.
+            k = np.arange(n)
+            for j in (onset, res.argmax):
+                D = P[k + 1] - P[j]
+                L = k - j + 1
+                v = np.where(np.abs(D) >= L * nu_m, D * D / (2 * L),
+                             nu_m * np.abs(D) - L * nu_m**2 / 2)
+                np.testing.assert_allclose(v, res.statistic, rtol=1e-12, atol=1e-12)
+        for k in (0, C - 1, C, C + 1, 2 * C - 1, 2 * C, n - 1):
+            js = np.arange(max(0, k - window + 1), k + 1)
+            D = P[k + 1] - P[js]
+            L = k - js + 1
+            v = D * D / (2 * L)
+            if nu_m:
+                v = np.where(np.abs(D) >= L * nu_m, v, nu_m * np.abs(D) - L * nu_m**2 / 2)
+            assert res.statistic[k] == pytest.approx(v.max(), rel=1e-12, abs=1e-12)
+            assert res.argmax[k] == js[np.flatnonzero(v == v.max())[-1]]
 
 
 @pytest.mark.parametrize("seed", range(6))

@@ -55,7 +55,6 @@ def test_long_run_variance_ar1():
 @pytest.mark.parametrize("call, word", [
     (lambda: median_filter([1.0, 2.0, 3.0], 4), "length"),
     (lambda: median_filter([1.0, 2.0, 3.0], 0), "length"),
-    (lambda: median_filter([1.0, 2.0, 3.0], 3.0), "length"),
     (lambda: median_filter([], 3), "x"),
     (lambda: median_filter([1.0, math.nan], 3), "x"),
     (lambda: long_run_variance([1.0, 2.0, 3.0, 4.0], batch=3), "batch"),
@@ -63,4 +62,16 @@ def test_long_run_variance_ar1():
 ])
 def test_bad_input(call, word):
     with pytest.raises(ValueError, match=word):
+        call()
+
+
+@pytest.mark.parametrize("call, word", [
+    (lambda: median_filter([1.0, 2.0, 3.0], 3.0), "length"),
+    (lambda: median_filter([1.0, 2.0, 3.0], "5"), "length"),
+    (lambda: median_filter(["a", "b"], 3), "x"),
+    (lambda: long_run_variance([1.0, 2.0, 3.0, 4.0], batch=2.0), "batch"),
+])
+def test_wrong_type_raises_type_error(call, word):
+    """Wrong type -> TypeError, wrong value -> ValueError (common conventions)."""
+    with pytest.raises(TypeError, match=word):
         call()

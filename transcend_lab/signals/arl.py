@@ -52,23 +52,46 @@ def _real(value: object, name: str, *, positive: bool = False) -> float:
 def _window(window: object) -> int | None:
     if window is None:
         return None
-    if isinstance(window, bool) or not isinstance(window, numbers.Integral) or int(window) < 2:
-        raise ValueError(f"window must be an int >= 2 or None, got {window!r}")
+    if isinstance(window, bool) or not isinstance(window, numbers.Integral):
+        raise TypeError(f"window must be an int >= 1 or None, got "
+                        f"{type(window).__name__} {window!r}")
+    if int(window) < 1:
+        raise ValueError(f"window must be >= 1 (samples) or None, got {window!r}")
     return int(window)
 
 
 def siegmund_nu(x: float | np.ndarray) -> float | np.ndarray:
     """Siegmund's overshoot correction ``nu(x)`` (Siegmund 1985, Ch. X).
 
-    ``nu(x) ~ (2/x) (Phi(x/2) - 1/2) / ((x/2) Phi(x/2) + phi(x/2))``, with
-    ``nu(0) = 1`` and ``nu(x) ~ 2/x**2`` for large ``x``.
+    Parameters
+    ----------
+    x : float or array_like
+        Dimensionless argument ``>= 0``: a drift in units of the noise
+        standard deviation (in :func:`glr_arl`, ``x = sqrt(2 h / n)``, the
+        standardised jump that just reaches ``h`` after ``n`` samples).
+
+    Returns
+    -------
+    float or ndarray
+        ``nu(x)`` (dimensionless, in ``(0, 1]``): the factor by which the
+        expected overshoot of a Gaussian random walk with drift ``x`` over a
+        high boundary reduces the boundary-crossing probability,
+        ``nu(x) ~ (2/x) (Phi(x/2) - 1/2) / ((x/2) Phi(x/2) + phi(x/2))``
+        (Siegmund 1985, Ch. X; the closed-form approximation of Siegmund &
+        Yakir; signal.md a.4), with ``nu(0) = 1`` and ``nu(x) ~ 2/x**2`` for
+        large ``x``.
 
     Examples
     --------
     >>> round(float(siegmund_nu(1.0)), 4)
     0.5488
     """
-    x = np.asarray(x, dtype=float)
+    try:
+        x = np.asarray(x, dtype=float)
+    except (TypeError, ValueError) as exc:
+        raise TypeError("x must be a number or an array of numbers") from exc
+    if np.any(np.isnan(x)) or np.any(x < 0):
+        raise ValueError("x must be >= 0 (not NaN)")
     half = x / 2.0
     Phi = special.ndtr(half)
     phi = np.exp(-half * half / 2.0) / math.sqrt(2.0 * math.pi)
@@ -93,7 +116,7 @@ def glr_arl(threshold: float, window: int | None = None) -> float:
         Threshold ``h`` (> 0) on ``g_k`` (the log-likelihood ratio of
         :func:`transcend_lab.signals.glr.glr`).
     window : int or None
-        Largest post-change length ``M`` (>= 2), or None for all onsets.
+        Largest post-change length ``M`` (>= 1), or None for all onsets.
 
     Returns
     -------
@@ -107,7 +130,14 @@ def glr_arl(threshold: float, window: int | None = None) -> float:
         ARL0 ~ sqrt(2 pi) e**h / ( sqrt(2 h) * int_{sqrt(2h/M)}^{sqrt(2h)} x nu(x)**2 dx ),
 
     ``nu`` from :func:`siegmund_nu`; for ``window=None`` the lower limit is 0
-    (``int_0^inf x nu**2 dx ~ 0.836``).  The ARL rises with ``h`` and falls
+    (``int_0^inf x nu**2 dx ~ 0.836``).  ``window=1`` is exact instead: the
+    statistic is then ``g_k = r_k**2 / (2 sigma**2)``, independent from
+    sample to sample, so the run length is geometric and
+    ``ARL0 = 1 / P(|Z| >= sqrt(2 h)) = 1 / erfc(sqrt(h))``.  For small
+    windows ``2 <= M < 25`` the approximation overstates the ARL (at
+    ``h = 6``, by Monte Carlo on 2e6 samples: about 2.4x for M = 2, 1.8x for
+    M = 3, 1.5x for M = 5, 1.4x for M = 10; for M = 2 it even exceeds the
+    exact M = 1 value); there confirm by simulation.  The ARL rises with ``h`` and falls
     with ``M``.  Checked by Monte Carlo (tests/test_arl.py; signal.md a.4:
     ratio 0.94-1.16 for M = 25-250, h = 6-9.4).  Not meant for ``h`` below
     about 3, where the approximation is not monotone.
@@ -116,9 +146,13 @@ def glr_arl(threshold: float, window: int | None = None) -> float:
     --------
     >>> round(glr_arl(9.4, window=250), -2)
     10000.0
+    >>> round(glr_arl(2.0, window=1), 2)       # exact: 1 / P(|Z| >= 2)
+    21.98
     """
     h = _real(threshold, "threshold", positive=True)
     M = _window(window)
+    if M == 1:
+        return 1.0 / float(special.erfc(math.sqrt(h)))
     b = math.sqrt(2.0 * h)
     lo = 0.0 if M is None else math.sqrt(2.0 * h / M)
     return math.sqrt(2.0 * math.pi) * math.exp(h) / (b * _integral(lo, b))
@@ -139,15 +173,33 @@ def glr_threshold(arl0: float, window: int | None = None) -> float:
     -------
     float
         ``h`` with ``glr_arl(h, window) == arl0``, found by Brent's method on
-        the increasing branch of :func:`glr_arl`.
+        the increasing branch of :func:`glr_arl`; for ``window=1`` the exact
+        ``h = erfcinv(1 / arl0)**2`` (needs ``arl0 > 1``).
+
+    Notes
+    -----
+    Source: the inversion of the Siegmund & Venkatraman (1995) approximation
+    of :func:`glr_arl` (signal.md a.4, whose threshold table at 50 Hz this
+    reproduces: 12.30, 12.46, 12.51 for one false alarm per hour and
+    ``M = 50, 250, inf``).  It assumes independent Gaussian samples with the
+    given sigma.  After a median filter with the long-run sigma the actual
+    ARL0 is several times longer (about 6.6x for length 5, window 250; see
+    ``transcend_lab.monitor.ARL_INFLATION``): divide ``arl0`` by that factor,
+    or confirm by replaying fault-free data.
 
     Examples
     --------
     >>> [round(glr_threshold(1.8e5, w), 2) for w in (50, 250, None)]
     [12.3, 12.46, 12.51]
+    >>> round(glr_threshold(1.8e5, window=1), 2)          # exact for window 1
+    10.32
     """
     target = _real(arl0, "arl0", positive=True)
     M = _window(window)
+    if M == 1:
+        if target <= 1.0:
+            raise ValueError(f"arl0 must be > 1 sample for window=1, got {arl0!r}")
+        return float(special.erfcinv(1.0 / target)) ** 2
     lo = 2.0
     f = lambda h: math.log(glr_arl(h, M)) - math.log(target)  # noqa: E731
     # start of the increasing branch (the approximation turns up again for small h)
@@ -233,7 +285,30 @@ def cusum_arl(threshold: float, jump: float, sigma: float, shift: float = 0.0,
 def cusum_threshold(arl0: float, jump: float, sigma: float, two_sided: bool = True) -> float:
     """Threshold ``h`` of the CUSUM with in-control ARL ``arl0`` (samples).
 
-    Inverts :func:`cusum_arl` (``shift = 0``) by Brent's method.
+    Parameters
+    ----------
+    arl0 : float
+        Target in-control ARL in samples (> the ARL at ``h = 0``).
+    jump, sigma : float
+        As in :func:`cusum_arl` (units of the signal).
+    two_sided : bool
+        As in :func:`cusum_arl`.
+
+    Returns
+    -------
+    float
+        ``h`` (dimensionless log-likelihood ratio) with
+        ``cusum_arl(h, jump, sigma, two_sided=two_sided) == arl0``.
+
+    Notes
+    -----
+    Source: the inversion, by Brent's method, of Siegmund's
+    corrected-diffusion approximation of :func:`cusum_arl` with ``shift = 0``,
+    ``ARL0 = (2/delta**2)(e**b - 1 - b)`` per side, ``b = h + 1.166 delta``,
+    ``delta = |jump| / sigma`` (Siegmund 1985, Ch. X; Basseville & Nikiforov
+    1993, Sec. 5.2; signal.md a.3-a.4, checked by Monte Carlo there and in
+    tests/test_arl.py).  Like :func:`glr_threshold` it assumes independent
+    samples.
 
     Examples
     --------

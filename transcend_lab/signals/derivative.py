@@ -2,7 +2,14 @@
 
 The paper estimates derivatives with a linear FIR filter "that minimizes the
 noise power gain in the derivative signal" (Manders et al. 2000, Sec. III-B,
-after Barford et al. and Vainio, Renfors & Saramaki, IEEE TIM 46(5), 1997).
+refs. [8] and [9]): O. Vainio, M. Renfors, T. Saramaki, "Recursive
+implementation of FIR differentiators with optimum noise attenuation", IEEE
+Trans. Instrum. Meas. 46(5), 1202-1207, 1997 (the optimum slope filter and its
+recursive form), and L. Barford, E. J. Manders, G. Biswas, P. J. Mosterman,
+V. V. Ram, J. Barnett, "Derivative estimation for diagnosis", Workshop on
+Emergent Technologies (EMTECH99), Venice 1999, pp. 9-12 (the linearly
+constrained least-squares design below, for any order; not retrieved, the
+formulation follows the paper's description and signal.md a.5).
 Model the last ``N`` samples as a polynomial of degree ``p`` and ask for the
 taps ``h`` (``h[0]`` weights the newest sample) that
 
@@ -53,11 +60,31 @@ __all__ = ["derivative_filter", "noise_gain", "frequency_response", "ideal_respo
 
 def _int(value: object, name: str, minimum: int) -> int:
     if isinstance(value, bool) or not isinstance(value, numbers.Integral):
-        raise ValueError(f"{name} must be an int >= {minimum}, got {value!r}")
+        raise TypeError(f"{name} must be an int >= {minimum}, got "
+                        f"{type(value).__name__} {value!r}")
     v = int(value)
     if v < minimum:
         raise ValueError(f"{name} must be an int >= {minimum}, got {v}")
     return v
+
+
+def _taps(h: object) -> np.ndarray:
+    try:
+        arr = np.asarray(h, dtype=float)
+    except (TypeError, ValueError) as exc:
+        raise TypeError("h must be a 1-D array of numbers (FIR taps)") from exc
+    if arr.ndim != 1 or arr.size == 0:
+        raise ValueError(f"h must be a non-empty 1-D array of taps, got shape {arr.shape}")
+    if not np.all(np.isfinite(arr)):
+        raise ValueError("h has a non-finite tap (NaN or inf)")
+    return arr
+
+
+def _omega(omega: object) -> np.ndarray:
+    try:
+        return np.asarray(omega, dtype=float)
+    except (TypeError, ValueError) as exc:
+        raise TypeError("omega must be an array of numbers (rad/sample)") from exc
 
 
 def derivative_filter(length: int, order: int = 1, degree: int | None = None) -> np.ndarray:
@@ -83,7 +110,9 @@ def derivative_filter(length: int, order: int = 1, degree: int | None = None) ->
     Notes
     -----
     ``h = A (A^T A)^-1 c`` solves ``min h^T h`` s.t. ``A^T h = c``
-    (linearly constrained least squares; Vainio et al. 1997).  With
+    (linearly constrained least squares: Barford et al., EMTECH99, the
+    paper's ref. [9]; for the slope, Vainio, Renfors & Saramaki 1997, the
+    paper's ref. [8], whose optimum taps are the ``degree = order = 1`` case).  With
     ``u = (t - tbar)/s`` the basis ``B[i, m] = u_i**m`` is factorised
     ``B = Q R`` and ``h = Q R^-T c_u``, where ``c_u`` holds the constraints
     rewritten for ``u`` (``d^q/dt^q = s**-q d^q/du^q``).  It equals
@@ -122,17 +151,31 @@ def derivative_filter(length: int, order: int = 1, degree: int | None = None) ->
 def noise_gain(h: np.ndarray) -> float:
     """White-noise power gain ``sum(h**2)`` of FIR taps ``h``.
 
-    ``Var(estimate) = sigma**2 * noise_gain(h) / dt**(2 order)`` for white
-    noise of variance ``sigma**2``.
+    Parameters
+    ----------
+    h : array_like, shape (N,)
+        FIR taps (as returned by :func:`derivative_filter`; they are per
+        sample, i.e. the estimate is in units of ``x`` per sample**order).
+
+    Returns
+    -------
+    float
+        ``sum(h**2)``, dimensionless (per sample**(2 order)).  For white
+        noise of variance ``sigma**2`` (units of ``x`` squared) the estimate
+        ``sum(h[i] x[n-i]) / dt**order`` has variance
+        ``sigma**2 * noise_gain(h) / dt**(2 order)`` in (units of ``x`` per
+        second**order) squared.  It is the objective ``h^T h`` that the
+        minimum-variance design minimises (Vainio et al. 1997;
+        Barford et al., EMTECH99); for the slope filter of length ``N`` it is
+        ``12 / (N (N**2 - 1))``, the Cramer-Rao bound (Kay 1993, Sec. 3.11),
+        against 2 for the first difference.
 
     Examples
     --------
     >>> noise_gain([1.0, -1.0])              # the first difference
     2.0
     """
-    arr = np.asarray(h, dtype=float)
-    if arr.ndim != 1 or arr.size == 0:
-        raise ValueError("h must be a non-empty 1-D array of taps")
+    arr = _taps(h)
     return float(np.sum(arr * arr))
 
 
@@ -151,10 +194,22 @@ def frequency_response(h: np.ndarray, n: int = 512) -> tuple[np.ndarray, np.ndar
     omega : ndarray
         Angular frequency in rad/sample (multiply by ``1/(2 pi dt)`` for Hz).
     H : ndarray of complex
-        The response.  Compare with :func:`ideal_response` (``(1j omega)**q``)
-        and :func:`difference_response` (``(1 - exp(-1j omega))**q``, the first
+        The response per sample**order (divide by ``dt**order`` for the
+        response in (units of x per second**order) per unit of x).  Compare
+        with :func:`ideal_response` (``(1j omega)**q``) and
+        :func:`difference_response` (``(1 - exp(-1j omega))**q``, the first
         difference); for the slope filter ``|H| ~ omega (1 - omega**2
         (3 N**2 - 7) / 120)`` near 0 (signal.md a.5).
+
+    Notes
+    -----
+    The discrete-time Fourier transform of the taps, computed with
+    ``scipy.signal.freqz``.  It supports the comparison of Manders et al.
+    (2000, Sec. III-B, discussed with their Fig. 3): the ideal
+    differentiator ``j omega``, the first difference ``1 - cos(omega) +
+    j sin(omega)`` and the minimum-noise filter (Vainio et al. 1997;
+    Barford et al., EMTECH99), which follows ``j omega`` at low frequency
+    and attenuates the noise near ``omega = pi`` that the difference amplifies.
 
     Examples
     --------
@@ -162,9 +217,7 @@ def frequency_response(h: np.ndarray, n: int = 512) -> tuple[np.ndarray, np.ndar
     >>> np.round(np.abs(H), 3)
     array([0.   , 0.022, 0.009, 0.004])
     """
-    taps = np.asarray(h, dtype=float)
-    if taps.ndim != 1 or taps.size == 0:
-        raise ValueError("h must be a non-empty 1-D array of taps")
+    taps = _taps(h)
     n = _int(n, "n", 1)
     omega, H = signal.freqz(taps, worN=n)
     return omega, H
@@ -173,26 +226,55 @@ def frequency_response(h: np.ndarray, n: int = 512) -> tuple[np.ndarray, np.ndar
 def ideal_response(omega: np.ndarray, order: int = 1) -> np.ndarray:
     """The ideal differentiator ``(1j omega)**order`` (omega in rad/sample).
 
+    Parameters
+    ----------
+    omega : array_like
+        Angular frequency in rad/sample, usually in ``[0, pi]`` (the
+        ``omega`` of :func:`frequency_response`).
+    order : int
+        Derivative order ``q >= 0``.
+
+    Returns
+    -------
+    ndarray of complex
+        ``(1j omega)**q``, per sample**q like :func:`frequency_response`:
+        the noncausal, infinitely long filter that every practical estimator
+        approximates (Manders et al. 2000, Sec. III-B, ``H(e^{j omega}) =
+        j omega`` for ``|omega| <= pi``; Vainio et al. 1997).
+
     Examples
     --------
     >>> ideal_response(np.array([0.5]))
     array([0.+0.5j])
     """
-    return (1j * np.asarray(omega, dtype=float)) ** _int(order, "order", 0)
+    return (1j * _omega(omega)) ** _int(order, "order", 0)
 
 
 def difference_response(omega: np.ndarray, order: int = 1) -> np.ndarray:
     """Response of the ``order``-fold first difference, ``(1 - exp(-1j omega))**order``.
 
-    ``|1 - exp(-1j omega)| = 2 |sin(omega / 2)|``: nearly ideal at low
-    frequency but it passes all high-frequency noise (noise gain 2).
+    Parameters
+    ----------
+    omega : array_like
+        Angular frequency in rad/sample (as in :func:`ideal_response`).
+    order : int
+        Number of differences ``q >= 0`` (``y[n] = x[n] - x[n-1]`` for 1).
+
+    Returns
+    -------
+    ndarray of complex
+        ``(1 - exp(-1j omega))**q``, per sample**q.  For ``q = 1`` this is
+        ``1 - cos(omega) + j sin(omega)``, the first-difference response of
+        Manders et al. (2000, Sec. III-B); ``|1 - exp(-1j omega)| =
+        2 |sin(omega / 2)|``: nearly ideal at low frequency but it passes all
+        high-frequency noise (noise gain 2, :func:`noise_gain`).
 
     Examples
     --------
     >>> np.round(np.abs(difference_response(np.array([np.pi]))), 12)
     array([2.])
     """
-    return (1.0 - np.exp(-1j * np.asarray(omega, dtype=float))) ** _int(order, "order", 0)
+    return (1.0 - np.exp(-1j * _omega(omega))) ** _int(order, "order", 0)
 
 
 def _recursive_slope(y: np.ndarray, n: int, anchor: int) -> np.ndarray:
@@ -280,9 +362,12 @@ def estimate_derivative(x: np.ndarray, dt: float, length: int, order: int = 1,
     if not np.all(np.isfinite(arr)):
         bad = int(np.flatnonzero(~np.isfinite(arr))[0])
         raise ValueError(f"x has a non-finite value (NaN or inf) at index {bad}")
-    if isinstance(dt, bool) or not isinstance(dt, numbers.Real) or not (
-            math.isfinite(float(dt)) and float(dt) > 0):
+    if isinstance(dt, bool) or not isinstance(dt, numbers.Real):
+        raise TypeError(f"dt must be a real number (seconds), got {type(dt).__name__} {dt!r}")
+    if not (math.isfinite(float(dt)) and float(dt) > 0):
         raise ValueError(f"dt must be a finite number > 0 (seconds), got {dt!r}")
+    if not isinstance(method, str):
+        raise TypeError(f"method must be 'fir' or 'recursive', got {type(method).__name__}")
     h = derivative_filter(length, order, degree)
     q = _int(order, "order", 0)
     n = h.size

@@ -40,7 +40,12 @@ with their neighbours; a new minimum, resp. maximum, restarts the chain).
 Without ``min_jump`` both forms compare ``D**2 / n`` and divide the maximum
 by ``2 sigma**2``.  Ties between onsets with equal statistic are broken
 towards the latest onset (the shortest post-change segment), in the batch,
-the streaming and the brute-force form alike.
+the streaming and the brute-force form alike.  With ``min_jump > 0`` the
+linear branch can produce onsets whose values are equal on paper but differ
+by an ulp in floating point (collinear points of the cumulative sum, e.g. on
+quantised data); the hull forms may then drop an onset the brute force
+prefers by that ulp, so the reported onsets can differ while the statistic
+agrees to rounding.
 
 References
 ----------
@@ -112,7 +117,8 @@ def _check_window(window: object) -> int | None:
     if window is None:
         return None
     if isinstance(window, bool) or not isinstance(window, numbers.Integral):
-        raise ValueError(f"window must be a positive int or None, got {window!r}")
+        raise TypeError(f"window must be a positive int or None, got "
+                        f"{type(window).__name__} {window!r}")
     if int(window) < 1:
         raise ValueError(f"window must be >= 1 (samples), got {window!r}")
     return int(window)
@@ -210,7 +216,11 @@ class GLRDetector:
     sigma : float
         Known noise standard deviation (> 0), same units.  After a median
         filter use the square root of the long-run variance
-        (:func:`transcend_lab.signals.median.long_run_variance`).
+        (:func:`transcend_lab.signals.median.long_run_variance`); then the
+        plain :func:`~transcend_lab.signals.arl.glr_threshold` is
+        conservative (about 6.6 times fewer false alarms than designed after
+        a length-5 median, window 250), see
+        ``transcend_lab.monitor.ARL_INFLATION``.
     threshold : float
         Threshold ``h`` (> 0) on the log-likelihood ratio; see
         :func:`transcend_lab.signals.arl.glr_threshold`.
@@ -418,6 +428,10 @@ class GLRDetector:
         >>> a.index, a.onset, a.jump, a.statistic
         (1, 1, 1.5, 4.5)
         """
+        if type(x_k) is not float and (isinstance(x_k, bool)
+                                       or not isinstance(x_k, numbers.Real)):
+            raise TypeError(f"x_k must be a real number, got {type(x_k).__name__} "
+                            f"at sample {self._k}")
         xv = float(x_k)
         if not math.isfinite(xv):
             raise ValueError(f"x_k must be finite, got {x_k!r} at sample {self._k}")
@@ -454,25 +468,46 @@ def _values(D: np.ndarray, n: np.ndarray, two_s2: float, s2: float, nu_m: float,
 
 def _glr_windowed(P: np.ndarray, M: int, two_s2: float, s2: float, nu_m: float,
                   half: float) -> tuple[np.ndarray, np.ndarray]:
-    """Sliding brute force over post-change lengths L = 1..M (O(N M))."""
+    """Sliding brute force over post-change lengths L = 1..M (O(N M)).
+
+    The samples are processed in chunks of ``_WINDOW_CHUNK`` so that the
+    running maximum, its argmax and the candidate values stay in cache while
+    all ``L`` are swept (a long signal would otherwise stream every array
+    through memory once per ``L``); the arithmetic per candidate is unchanged."""
     N = P.size - 1
     best = np.full(N, -np.inf)
     bestL = np.ones(N, dtype=np.int64)
-    buf = np.empty(N)
-    for L in range(1, min(M, N) + 1):
-        D = np.subtract(P[L:], P[:-L], out=buf[: N + 1 - L])
-        v = _values(D, np.float64(L), two_s2, s2, nu_m, half)
-        seg = best[L - 1:]
-        better = v > seg          # strict: the shortest segment wins ties
-        np.copyto(seg, v, where=better)
-        np.copyto(bestL[L - 1:], L, where=better)
+    Lmax = min(M, N)
+    C = min(N, _WINDOW_CHUNK)
+    buf = np.empty(C)
+    mask = np.empty(C, dtype=bool)
+    plain = nu_m == 0.0
+    for a in range(0, N, C):
+        b = min(N, a + C)
+        q = P[a + 1: b + 1]
+        for L in range(1, Lmax + 1):
+            k0 = max(a, L - 1)               # first sample with onset k - L + 1 >= 0
+            if k0 >= b:
+                break
+            n = b - k0
+            D = np.subtract(q[k0 - a:], P[k0 + 1 - L: b + 1 - L], out=buf[:n])
+            if plain:                        # D**2 / L, as in _values
+                np.multiply(D, D, out=D)
+                v = np.divide(D, L, out=D)
+            else:
+                v = _values(D, np.float64(L), two_s2, s2, nu_m, half)
+            seg = best[k0:b]
+            better = np.greater(v, seg, out=mask[:n])   # strict: shortest segment wins ties
+            np.copyto(seg, v, where=better)
+            np.copyto(bestL[k0:b], L, where=better)
     onset = np.arange(N) - bestL + 1
-    if nu_m == 0.0:
+    if plain:
         best = best / two_s2
     return best, onset
 
 
 _WINDOW_VECTOR_MAX = 2048   # larger finite windows use the streaming hull
+_WINDOW_CHUNK = 4096        # samples per chunk of the windowed brute force
 _BLOCK = 32          # samples per block of the exact batch GLR
 _CHUNK = 8192        # blocks whose own hulls are found together
 _BRUTE_MAX = 128      # up to this many samples the exact GLR is a plain brute force
@@ -716,7 +751,12 @@ def glr(x: np.ndarray, mu0: float, sigma: float, threshold: float,
         Known pre-change mean, units of ``x``.
     sigma : float
         Known noise standard deviation (> 0), units of ``x``; use the long-run
-        value for filtered (correlated) noise.
+        value for filtered (correlated) noise, and then correct the design
+        ARL of :func:`~transcend_lab.signals.arl.glr_threshold`, which
+        assumes white noise: within short windows median-filtered noise sums
+        to less than the long-run variance, so false alarms are fewer than
+        designed (about 6.6 times after a length-5 median, window 250; the
+        monitor divides ``arl0`` by ``transcend_lab.monitor.ARL_INFLATION``).
     threshold : float
         Threshold ``h`` (> 0) on ``g_k`` (a log-likelihood ratio).
     window : int or None
@@ -736,8 +776,9 @@ def glr(x: np.ndarray, mu0: float, sigma: float, threshold: float,
     ``g_k = max_j (C_k - C_{j-1})**2 / (2 sigma**2 (k - j + 1))`` with ``C`` the
     cumulative sum of ``x - mu0`` (Basseville & Nikiforov 1993, Sec. 2.4.3).
     Cost: a finite ``window <= 2048`` is a vectorised sliding brute force,
-    O(N window); a longer finite window runs the hull detector sample by
-    sample; the exact GLR evaluates, per block of 32 samples, the onsets in
+    O(N window), in cache-sized chunks (about 1e6 samples/s for window 250,
+    3e6 for window 64, one core); a longer finite window runs the hull
+    detector sample by sample (about 1e5 samples/s, like :class:`GLRDetector`); the exact GLR evaluates, per block of 32 samples, the onsets in
     the block and the O(log N) hull candidates before it (about 1.5e6
     samples/s on one core; the hull chain at block boundaries runs on
     prefiltered points only).  Ties go to the latest onset.

@@ -12,6 +12,19 @@ residuals, so they need the long-run variance: use
 standard deviation of the filtered signal (which is about 2.1 times too
 small and makes the statistic about 4.3 times too large).
 
+The long-run sigma is right for long sums only.  Over a short post-change
+segment of ``L`` samples the filtered noise sums to variance
+``L gamma_0 + 2 sum_{k<L} (L - k) gamma_k``, less than ``L`` times the
+long-run variance, so the GLR with the long-run sigma is conservative and
+:func:`~transcend_lab.signals.arl.glr_threshold` (which assumes white noise)
+overstates the false-alarm rate: after a length-5 median, window 250, the
+measured mean time between false alarms is about 6.6 times the designed one
+(3.8 for length 3, 9.8 for length 7; measured by the monitor engineer, see
+``ARL_INFLATION`` in :mod:`transcend_lab.monitor`, which sets the threshold
+with ``glr_threshold(arl0 / ARL_INFLATION[length], window)``).  signal.md a.1
+stops at the long-run variance; confirm a threshold by replaying fault-free
+data.
+
 Examples
 --------
 >>> import numpy as np
@@ -86,7 +99,8 @@ def median_filter(x: np.ndarray, length: int = 5) -> np.ndarray:
     """
     arr = _as_signal(x)
     if isinstance(length, bool) or not isinstance(length, numbers.Integral):
-        raise ValueError(f"length must be an odd int >= 1, got {length!r}")
+        raise TypeError(f"length must be an odd int >= 1, got "
+                        f"{type(length).__name__} {length!r}")
     length = int(length)
     if length < 1 or length % 2 == 0:
         raise ValueError(f"length must be an odd int >= 1, got {length}")
@@ -110,7 +124,12 @@ def long_run_variance(x: np.ndarray, batch: int | None = None) -> float:
     the variance per sample that the GLR and CUSUM sums see when the noise is
     correlated (e.g. after :func:`median_filter`). Use ``sigma = sqrt(V)`` in
     :func:`transcend_lab.signals.glr.glr` (Basseville & Nikiforov 1993,
-    Sec. 2.4.3, with the i.i.d. variance replaced by the long-run one).
+    Sec. 2.4.3, with the i.i.d. variance replaced by the long-run one), but
+    not with the plain :func:`~transcend_lab.signals.arl.glr_threshold`:
+    within short windows the filtered noise is smoother than white noise,
+    so the false alarms are fewer than designed (about 6.6 times after a
+    length-5 median, window 250; see the module notes and
+    ``transcend_lab.monitor.ARL_INFLATION``).
 
     Parameters
     ----------
@@ -147,7 +166,8 @@ def long_run_variance(x: np.ndarray, batch: int | None = None) -> float:
     if batch is None:
         batch = max(1, int(round(np.sqrt(n))))
     if isinstance(batch, bool) or not isinstance(batch, numbers.Integral):
-        raise ValueError(f"batch must be an int >= 1 or None, got {batch!r}")
+        raise TypeError(f"batch must be an int >= 1 or None, got "
+                        f"{type(batch).__name__} {batch!r}")
     m = int(batch)
     if m < 1 or 2 * m > n:
         raise ValueError(f"batch must satisfy 1 <= batch <= len(x)/2 = {n // 2}, got {m}")
