@@ -27,37 +27,16 @@ Examples
 from __future__ import annotations
 
 import math
-import numbers
 from functools import lru_cache
 
 import numpy as np
 from scipy import integrate, optimize, special
 
+from ._checks import as_real, as_window
+
 __all__ = ["glr_arl", "glr_threshold", "cusum_arl", "cusum_threshold", "siegmund_nu"]
 
 _RHO = 0.583  # Siegmund's overshoot constant, E[overshoot]/sigma ~ 0.583 (2*0.583 = 1.166)
-
-
-def _real(value: object, name: str, *, positive: bool = False) -> float:
-    if isinstance(value, bool) or not isinstance(value, numbers.Real):
-        raise TypeError(f"{name} must be a real number, got {type(value).__name__}")
-    v = float(value)
-    if not math.isfinite(v):
-        raise ValueError(f"{name} must be finite, got {value!r}")
-    if positive and v <= 0:
-        raise ValueError(f"{name} must be > 0, got {value!r}")
-    return v
-
-
-def _window(window: object) -> int | None:
-    if window is None:
-        return None
-    if isinstance(window, bool) or not isinstance(window, numbers.Integral):
-        raise TypeError(f"window must be an int >= 1 or None, got "
-                        f"{type(window).__name__} {window!r}")
-    if int(window) < 1:
-        raise ValueError(f"window must be >= 1 (samples) or None, got {window!r}")
-    return int(window)
 
 
 def siegmund_nu(x: float | np.ndarray) -> float | np.ndarray:
@@ -149,8 +128,8 @@ def glr_arl(threshold: float, window: int | None = None) -> float:
     >>> round(glr_arl(2.0, window=1), 2)       # exact: 1 / P(|Z| >= 2)
     21.98
     """
-    h = _real(threshold, "threshold", positive=True)
-    M = _window(window)
+    h = as_real(threshold, "threshold", positive=True)
+    M = as_window(window)
     if M == 1:
         return 1.0 / float(special.erfc(math.sqrt(h)))
     b = math.sqrt(2.0 * h)
@@ -194,8 +173,8 @@ def glr_threshold(arl0: float, window: int | None = None) -> float:
     >>> round(glr_threshold(1.8e5, window=1), 2)          # exact for window 1
     10.32
     """
-    target = _real(arl0, "arl0", positive=True)
-    M = _window(window)
+    target = as_real(arl0, "arl0", positive=True)
+    M = as_window(window)
     if M == 1:
         if target <= 1.0:
             raise ValueError(f"arl0 must be > 1 sample for window=1, got {arl0!r}")
@@ -269,12 +248,12 @@ def cusum_arl(threshold: float, jump: float, sigma: float, shift: float = 0.0,
     >>> round(cusum_arl(5.0, 1.0, 1.0, shift=1.0), 1)        # delay for a 1-sigma jump
     10.3
     """
-    h = _real(threshold, "threshold", positive=True)
-    nu = abs(_real(jump, "jump"))
+    h = as_real(threshold, "threshold", positive=True)
+    nu = abs(as_real(jump, "jump"))
     if nu == 0:
         raise ValueError("jump must be non-zero")
-    s = _real(sigma, "sigma", positive=True)
-    d = _real(shift, "shift")
+    s = as_real(sigma, "sigma", positive=True)
+    d = as_real(shift, "shift")
     up = _one_sided(h, nu, s, d)
     if not two_sided:
         return up
@@ -315,11 +294,11 @@ def cusum_threshold(arl0: float, jump: float, sigma: float, two_sided: bool = Tr
     >>> round(cusum_threshold(469.0, 1.0, 1.0), 2)
     5.0
     """
-    target = _real(arl0, "arl0", positive=True)
-    nu = abs(_real(jump, "jump"))
+    target = as_real(arl0, "arl0", positive=True)
+    nu = abs(as_real(jump, "jump"))
     if nu == 0:
         raise ValueError("jump must be non-zero")
-    s = _real(sigma, "sigma", positive=True)
+    s = as_real(sigma, "sigma", positive=True)
 
     def f(h: float) -> float:
         base = _one_sided(h, nu, s, 0.0)

@@ -54,18 +54,10 @@ import numbers
 import numpy as np
 from scipy import linalg, signal
 
+from ._checks import as_int, as_signal
+
 __all__ = ["derivative_filter", "noise_gain", "frequency_response", "ideal_response",
            "difference_response", "estimate_derivative"]
-
-
-def _int(value: object, name: str, minimum: int) -> int:
-    if isinstance(value, bool) or not isinstance(value, numbers.Integral):
-        raise TypeError(f"{name} must be an int >= {minimum}, got "
-                        f"{type(value).__name__} {value!r}")
-    v = int(value)
-    if v < minimum:
-        raise ValueError(f"{name} must be an int >= {minimum}, got {v}")
-    return v
 
 
 def _taps(h: object) -> np.ndarray:
@@ -127,9 +119,9 @@ def derivative_filter(length: int, order: int = 1, degree: int | None = None) ->
     >>> float(np.round(h @ (-np.arange(4.0)) ** 2, 12))      # d/dt t^2 at t=0 is 0
     0.0
     """
-    n = _int(length, "length", 1)
-    q = _int(order, "order", 0)
-    p = q if degree is None else _int(degree, "degree", 0)
+    n = as_int(length, "length", 1)
+    q = as_int(order, "order", 0)
+    p = q if degree is None else as_int(degree, "degree", 0)
     if p < q:
         raise ValueError(f"degree must be >= order ({q}), got {p}")
     if n < p + 1:
@@ -218,7 +210,7 @@ def frequency_response(h: np.ndarray, n: int = 512) -> tuple[np.ndarray, np.ndar
     array([0.   , 0.022, 0.009, 0.004])
     """
     taps = _taps(h)
-    n = _int(n, "n", 1)
+    n = as_int(n, "n", 1)
     omega, H = signal.freqz(taps, worN=n)
     return omega, H
 
@@ -247,7 +239,7 @@ def ideal_response(omega: np.ndarray, order: int = 1) -> np.ndarray:
     >>> ideal_response(np.array([0.5]))
     array([0.+0.5j])
     """
-    return (1j * _omega(omega)) ** _int(order, "order", 0)
+    return (1j * _omega(omega)) ** as_int(order, "order", 0)
 
 
 def difference_response(omega: np.ndarray, order: int = 1) -> np.ndarray:
@@ -274,7 +266,7 @@ def difference_response(omega: np.ndarray, order: int = 1) -> np.ndarray:
     >>> np.round(np.abs(difference_response(np.array([np.pi]))), 12)
     array([2.])
     """
-    return (1.0 - np.exp(-1j * _omega(omega))) ** _int(order, "order", 0)
+    return (1.0 - np.exp(-1j * _omega(omega))) ** as_int(order, "order", 0)
 
 
 def _recursive_slope(y: np.ndarray, n: int, anchor: int) -> np.ndarray:
@@ -351,17 +343,7 @@ def estimate_derivative(x: np.ndarray, dt: float, length: int, order: int = 1,
     >>> estimate_derivative(3.0 * t + 1.0, dt=0.5, length=3)
     array([nan, nan,  3.,  3.,  3.,  3.])
     """
-    try:
-        arr = np.asarray(x, dtype=float)
-    except (TypeError, ValueError) as exc:
-        raise TypeError("x must be a 1-D array of numbers") from exc
-    if arr.ndim != 1:
-        raise ValueError(f"x must be 1-D, got shape {arr.shape}")
-    if arr.size == 0:
-        raise ValueError("x is empty; expected at least one sample")
-    if not np.all(np.isfinite(arr)):
-        bad = int(np.flatnonzero(~np.isfinite(arr))[0])
-        raise ValueError(f"x has a non-finite value (NaN or inf) at index {bad}")
+    arr = as_signal(x)
     if isinstance(dt, bool) or not isinstance(dt, numbers.Real):
         raise TypeError(f"dt must be a real number (seconds), got {type(dt).__name__} {dt!r}")
     if not (math.isfinite(float(dt)) and float(dt) > 0):
@@ -369,7 +351,7 @@ def estimate_derivative(x: np.ndarray, dt: float, length: int, order: int = 1,
     if not isinstance(method, str):
         raise TypeError(f"method must be 'fir' or 'recursive', got {type(method).__name__}")
     h = derivative_filter(length, order, degree)
-    q = _int(order, "order", 0)
+    q = as_int(order, "order", 0)
     n = h.size
     out = np.full(arr.size, np.nan)
     if arr.size < n:
@@ -380,7 +362,7 @@ def estimate_derivative(x: np.ndarray, dt: float, length: int, order: int = 1,
     elif method == "recursive":
         if q != 1 or (degree is not None and degree != 1):
             raise ValueError("method='recursive' supports order=1, degree=1 only")
-        anchor = _int(anchor, "anchor", 1)
+        anchor = as_int(anchor, "anchor", 1)
         out[n - 1:] = _recursive_slope(y, n, anchor)[n - 1:]
     else:
         raise ValueError(f"method must be 'fir' or 'recursive', got {method!r}")

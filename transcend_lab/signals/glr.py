@@ -78,50 +78,11 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..symbols import Sym
+from ._checks import as_real, as_signal, as_window
 
 __all__ = ["GLRResult", "Alarm", "GLRDetector", "glr", "cusum"]
 
 # --------------------------------------------------------------------------- validation
-
-
-def _check_x(x: object, name: str = "x") -> np.ndarray:
-    try:
-        arr = np.asarray(x, dtype=float)
-    except (TypeError, ValueError) as exc:
-        raise TypeError(f"{name} must be a 1-D array of numbers") from exc
-    if arr.ndim != 1:
-        raise ValueError(f"{name} must be 1-D, got shape {arr.shape}")
-    if arr.size == 0:
-        raise ValueError(f"{name} is empty; expected at least one sample")
-    if not np.all(np.isfinite(arr)):
-        bad = int(np.flatnonzero(~np.isfinite(arr))[0])
-        raise ValueError(f"{name} has a non-finite value (NaN or inf) at index {bad}")
-    return arr
-
-
-def _check_real(value: object, name: str, *, positive: bool = False,
-                nonnegative: bool = False) -> float:
-    if isinstance(value, bool) or not isinstance(value, numbers.Real):
-        raise TypeError(f"{name} must be a real number, got {type(value).__name__}")
-    v = float(value)
-    if not math.isfinite(v):
-        raise ValueError(f"{name} must be finite, got {value!r}")
-    if positive and v <= 0:
-        raise ValueError(f"{name} must be > 0, got {value!r}")
-    if nonnegative and v < 0:
-        raise ValueError(f"{name} must be >= 0, got {value!r}")
-    return v
-
-
-def _check_window(window: object) -> int | None:
-    if window is None:
-        return None
-    if isinstance(window, bool) or not isinstance(window, numbers.Integral):
-        raise TypeError(f"window must be a positive int or None, got "
-                        f"{type(window).__name__} {window!r}")
-    if int(window) < 1:
-        raise ValueError(f"window must be >= 1 (samples), got {window!r}")
-    return int(window)
 
 
 # --------------------------------------------------------------------------- results
@@ -253,11 +214,11 @@ class GLRDetector:
 
     def __init__(self, mu0: float, sigma: float, threshold: float,
                  window: int | None = None, min_jump: float = 0.0) -> None:
-        self.mu0 = _check_real(mu0, "mu0")
-        self.sigma = _check_real(sigma, "sigma", positive=True)
-        self.threshold = _check_real(threshold, "threshold", positive=True)
-        self.window = _check_window(window)
-        self.min_jump = _check_real(min_jump, "min_jump", nonnegative=True)
+        self.mu0 = as_real(mu0, "mu0")
+        self.sigma = as_real(sigma, "sigma", positive=True)
+        self.threshold = as_real(threshold, "threshold", positive=True)
+        self.window = as_window(window)
+        self.min_jump = as_real(min_jump, "min_jump", nonnegative=True)
         self._s2 = self.sigma * self.sigma
         self._two_s2 = 2.0 * self._s2
         self._half_nu2 = self.min_jump * self.min_jump / 2.0
@@ -778,8 +739,9 @@ def glr(x: np.ndarray, mu0: float, sigma: float, threshold: float,
     Cost: a finite ``window <= 2048`` is a vectorised sliding brute force,
     O(N window), in cache-sized chunks (about 1e6 samples/s for window 250,
     3e6 for window 64, one core); a longer finite window runs the hull
-    detector sample by sample (about 1e5 samples/s, like :class:`GLRDetector`); the exact GLR evaluates, per block of 32 samples, the onsets in
-    the block and the O(log N) hull candidates before it (about 1.5e6
+    detector sample by sample (about 1e5 samples/s, like
+    :class:`GLRDetector`); the exact GLR evaluates, per block of 32 samples,
+    the onsets in the block and the O(log N) hull candidates before it (about 1.5e6
     samples/s on one core; the hull chain at block boundaries runs on
     prefiltered points only).  Ties go to the latest onset.
 
@@ -791,7 +753,7 @@ def glr(x: np.ndarray, mu0: float, sigma: float, threshold: float,
     >>> r.alarm, r.onset, r.jump, str(r.sign), float(r.statistic[r.alarm])
     (33, 30, -2.0, '-', 8.0)
     """
-    arr = _check_x(x)
+    arr = as_signal(x)
     det = GLRDetector(mu0, sigma, threshold, window, min_jump)
     r = arr - det.mu0
     N = r.size
@@ -865,13 +827,13 @@ def cusum(x: np.ndarray, mu0: float, jump: float, sigma: float,
     >>> c.alarm, c.onset, str(c.sign), float(c.statistic[c.alarm])
     (27, 20, '+', 4.0)
     """
-    arr = _check_x(x)
-    mu0 = _check_real(mu0, "mu0")
-    nu = abs(_check_real(jump, "jump"))
+    arr = as_signal(x)
+    mu0 = as_real(mu0, "mu0")
+    nu = abs(as_real(jump, "jump"))
     if nu == 0:
         raise ValueError("jump must be non-zero (the known change size)")
-    sigma = _check_real(sigma, "sigma", positive=True)
-    h = _check_real(threshold, "threshold", positive=True)
+    sigma = as_real(sigma, "sigma", positive=True)
+    h = as_real(threshold, "threshold", positive=True)
     r = arr - mu0
     c = nu / (sigma * sigma)
     half = nu / 2.0

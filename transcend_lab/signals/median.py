@@ -40,22 +40,9 @@ import numbers
 import numpy as np
 from scipy import ndimage
 
+from ._checks import as_signal
+
 __all__ = ["median_filter", "long_run_variance"]
-
-
-def _as_signal(x: object, name: str = "x") -> np.ndarray:
-    try:
-        arr = np.asarray(x, dtype=float)
-    except (TypeError, ValueError) as exc:
-        raise TypeError(f"{name} must be a 1-D array of numbers") from exc
-    if arr.ndim != 1:
-        raise ValueError(f"{name} must be 1-D, got shape {arr.shape}")
-    if arr.size == 0:
-        raise ValueError(f"{name} is empty; expected at least one sample")
-    if not np.all(np.isfinite(arr)):
-        bad = int(np.flatnonzero(~np.isfinite(arr))[0])
-        raise ValueError(f"{name} has a non-finite value (NaN or inf) at index {bad}")
-    return arr
 
 
 def median_filter(x: np.ndarray, length: int = 5) -> np.ndarray:
@@ -97,7 +84,7 @@ def median_filter(x: np.ndarray, length: int = 5) -> np.ndarray:
     >>> median_filter(np.array([8.0, 1.0, 2.0, 3.0, 4.0]), length=3)
     array([4.5, 2. , 2. , 3. , 3.5])
     """
-    arr = _as_signal(x)
+    arr = as_signal(x)
     if isinstance(length, bool) or not isinstance(length, numbers.Integral):
         raise TypeError(f"length must be an odd int >= 1, got "
                         f"{type(length).__name__} {length!r}")
@@ -161,7 +148,7 @@ def long_run_variance(x: np.ndarray, batch: int | None = None) -> float:
     >>> round(float(np.var(median_filter(e))) / 0.287, 1)                 # ~0.287 sigma**2
     1.0
     """
-    arr = _as_signal(x)
+    arr = as_signal(x)
     n = arr.size
     if batch is None:
         batch = max(1, int(round(np.sqrt(n))))
