@@ -70,6 +70,9 @@ def _rows(trace: SymbolTrace, signal: str) -> pd.DataFrame:
     (dict(signals=("A", "A")), "signals"),
     (dict(sigma={"A": 0.0}), r"sigma\['A'\]"),
     (dict(nominal=[1.0]), "nominal"),
+    (dict(jump_signals="P1"), "jump_signals"),           # a str, not a tuple of names
+    (dict(jump_signals=("P1", 2)), "jump_signals"),
+    (dict(jump_signals=("P1", "P1")), "jump_signals"),
     (dict(noise_estimator="mad"), "noise_estimator"),
     (dict(noise_lags=-1), "noise_lags"),
     (dict(noise_margin=-1.0), "noise_margin"),
@@ -83,6 +86,8 @@ def test_config_validation_names_the_field(kwargs, field):
 def test_config_defaults_are_the_papers():
     c = MonitorConfig()
     assert (c.median_length, c.step_time, c.slope_length, c.slope_threshold) == (5, 1.0, 25, 0.05)
+    assert c.zero_slope_count == 12 and c.jump_signals is None
+    assert MonitorConfig(jump_signals=["P2", "P1"]).jump_signals == ("P2", "P1")
     c2 = MonitorConfig(slope_threshold={"P1": 0.5}, median_length=9, arl_inflation=12.0)
     assert c2.slope_for("P1") == 0.5 and c2.slope_for("T1") == 0.05
     # default threshold: design ARL / inflation through the white-noise formula
@@ -174,8 +179,9 @@ def test_first_order_approach_to_new_level_is_compensatory():
     assert not a["jump"].any()        # smooth at the time scale of the look-ahead
     assert a.loc[1, "slope"] == "-"
     # |slope| = (2/3) exp(-(t-30)/3) < 0.05 from t = 30 + 3 ln(40/3) = 37.8 s; with
-    # slope noise 0.014 /s, 25 consecutive values (0.48 s) all inside the band need
-    # the true slope about 2 noise std inside it (0.022 /s): t = 30 + 3 ln(30) = 40.2 s
+    # slope noise 0.014 /s, 12 consecutive values (0.24 s, strongly correlated by the
+    # 25-tap filter) all inside the band need the true slope about 1-2 noise std inside
+    # it (0.036-0.022 /s): t = 30 + 3 ln(18.5) = 38.8 s to 30 + 3 ln(30) = 40.2 s
     ev = a[a["suspension"].notna()]
     assert list(ev["suspension"]) == ["compensatory"]
     t_susp = float(ev["time"].iloc[0])
@@ -233,6 +239,58 @@ def test_horizon_and_trace_subclass():
     assert feats == {"A": Feature(Sym.PLUS, None, True)}
     with pytest.raises(KeyError):
         trace.features(4)
+
+
+def test_jump_signals_restricts_the_discontinuity_label():
+    # two identical steps of -1 at 30.3 s (the '?-' case above); '?' only on B
+    f = lambda t: np.where(t >= 30.3, -1.0, 0.0)  # noqa: E731
+    frame = _frame(45.0, {"A": f, "B": f}, seed=5)
+    trace = signal_to_symbol(_rec(frame), MonitorConfig(jump_signals=("B",)))
+    a, b = _rows(trace, "A"), _rows(trace, "B")
+    assert trace.features(0) == {"A": Feature(Sym.MINUS, None, False),
+                                 "B": Feature(Sym.MINUS, None, True)}
+    assert not a["jump"].any() and a["jump_statistic"].isna().all()
+    assert b.loc[0, "jump_statistic"] > 0.5                # the default threshold
+    # detection itself is untouched: both alarm within a sample of the step
+    assert a.loc[0, "alarm_time"] == pytest.approx(30.3, abs=0.021)
+    assert b.loc[0, "alarm_time"] == pytest.approx(30.3, abs=0.021)
+    none = signal_to_symbol(_rec(frame), MonitorConfig(jump_signals=()))
+    assert not none["jump"].any()
+    with pytest.raises(ValueError, match=r"jump_signals.*\['Z'\]"):
+        signal_to_symbol(_rec(frame), MonitorConfig(jump_signals=("B", "Z")))
+
+
+@pytest.mark.parametrize("zc", [12, 25])
+def test_zero_slope_needs_consecutive_values_in_band(zc):
+    """Ramp of -0.2 /s from 30 s into a flat level at sample 1770 (35.4 s), no noise.
+
+    The expected step of the first '0' is brute force: the least-squares slope
+    (np.polyfit) over the 25 samples ending at each sample, then the first step end
+    after the first deviating one whose last ``zc`` slopes all lie inside the
+    0.05 /s band.
+    """
+    n, k0, kink = 2500, 1500, 1770
+    idx = np.arange(n)
+    x = -0.2 * DT * (np.clip(idx, k0, kink) - k0)
+    frame = pd.DataFrame({"time": np.round(idx * DT, 10), "A": x})
+    cfg = MonitorConfig(zero_slope_count=zc, sigma={"A": 0.01})
+    trace = signal_to_symbol(_rec(frame), cfg)
+    a = _rows(trace, "A")
+    ls = np.full(n, np.nan)
+    for k in range(24, n):
+        ls[k] = np.polyfit(idx[k - 24:k + 1] * DT, x[k - 24:k + 1], 1)[0]
+    inside = np.abs(ls) < 0.05
+    ends = np.arange(50, n, 50)
+    ends = ends[ends > next(k for k in ends if abs(ls[k]) >= 0.05)]  # after the '-' slope
+    first_k = next(k for k in ends if inside[k - zc + 1:k + 1].all())
+    t_zero = first_k * DT
+    assert a.loc[a["slope"] == "0", "time"].min() == pytest.approx(t_zero)
+    assert set(a.loc[(a["step"] >= 1) & (a["time"] < t_zero - 1e-9), "slope"]) == {"-"}
+    ev = a[a["suspension"].notna()]
+    assert list(ev["suspension"]) == ["compensatory"]
+    assert float(ev["time"].iloc[0]) == pytest.approx(t_zero)
+    # the kink sits so that 12 values are in the band by the 36 s step end, 25 are not
+    assert t_zero == pytest.approx(36.0 if zc == 12 else 37.0)
 
 
 def test_per_signal_slope_threshold_override():

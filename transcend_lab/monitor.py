@@ -23,7 +23,9 @@ matches against fault signatures.  Per signal:
 5. **'?'**: the step-versus-hinge test of
    :func:`~transcend_lab.signals.discontinuity.discontinuity_test` on the
    residual from 1 s before the GLR onset to 6 s after the alarm, and the
-   alarm less than one step after the onset; reported at the detection step;
+   alarm less than one step after the onset; reported at the detection step,
+   and only on the signals of ``MonitorConfig.jump_signals`` (those that can
+   change discontinuously in the model, Sec. V);
 6. **slope symbol** from the step after detection on: the minimum-variance FIR
    derivative (length 25, Barford et al.), ``'0'`` when ``n`` consecutive
    derivative values lie inside the band (the paper's consecutive-values
@@ -33,6 +35,18 @@ matches against fault signatures.  Per signal:
 7. **suspension** of the signal by the shared rule
    :func:`transcend_lab.responses.suspension_event` (compensatory, reverse,
    inverse); once suspended a signal stays suspended.
+
+   There is no separate numeric "settling" rule.  The paper suspends a signal
+   when it "is moving towards steady state" (Sec. IV); settling at any level,
+   new or nominal, ends with the slope symbol back at ``'0'``, and the
+   ``'0'`` needs ``zero_slope_count`` consecutive in-band derivative values:
+   that already is the numeric steady-state test, and after a deviating slope
+   it fires the compensatory response.  A rule such as "residual back inside
+   the noise band for T s" would add two knobs and fire on the same records
+   later than the slope test does, since the residual reaches the band after
+   its slope does.  A signal that never shows a deviating slope (a pure step
+   to a new constant level) gets no suspension.  That is right, because its
+   transient signature still holds.
 
 Symbols are emitted once per diagnosis step (1 s, subsampling the 0.02 s
 data).  The step clock ticks at ``time[0] + m * step_time``; step 0 is the
@@ -164,9 +178,15 @@ class MonitorConfig:
     slope_threshold : float or mapping, default 0.05
         Half-width of the ``'0'`` slope band, signal units per second (Sec. IV);
         per-signal mapping allowed (temperatures and pressures differ).
-    zero_slope_count : int, default 25
+    zero_slope_count : int, default 12
         The consecutive-values heuristic: a ``'0'`` slope needs this many
-        consecutive derivative samples, ending at the step end, inside the band.
+        consecutive derivative samples, ending at the step end, inside the band
+        (Sec. IV).  The paper gives no number; 12 (0.24 s at 50 Hz, about half
+        the derivative filter) is set from the cooling testbed, 20 seeds each
+        (end-to-end pipeline): the large leak ends refinement at step 2 (the
+        paper's Fig. 5) in 19/20 seeds (10/20 with 25); the small leak's
+        first ``'0'`` slope comes at median step 16.5 (the paper: step 15);
+        the true fault stays among the candidates in 20/20 with either value.
     slope_z : float, default 3.0
         Noise floor of the band: the band used is
         ``max(slope_threshold, slope_z * s)``, ``s`` the std of the derivative
@@ -191,6 +211,16 @@ class MonitorConfig:
         temperatures (3 s sensor lag) in 0 of 44 alarms.  The label
         is reported at the detection step but needs this look-ahead (the
         paper's fault isolation runs off-line, Sec. III).
+    jump_signals : tuple of str or None, default None
+        Signals on which the '?' (discontinuity) test runs; None: all.  The
+        paper (Sec. V): "abrupt change detection should only be applied to
+        those signals where discontinuous changes can occur in the model"; the
+        pipeline fills it from the diagnosis model (P1, P2 for the cooling
+        system).  Other signals never get ``jump=True`` (their
+        ``jump_statistic`` is NaN).  A name that is not among the monitored
+        signals of a recording raises ValueError in :func:`signal_to_symbol`
+        (rather than a warning: a misspelt name would otherwise silently turn
+        the '?' off on that signal).  ``()`` turns the test off everywhere.
     jump_within_step : bool, default True
         Also require the alarm to come less than one step after the estimated
         onset (the paper: "designed to detect a discontinuous change within
@@ -240,13 +270,14 @@ class MonitorConfig:
     arl_inflation: float | None = None
     slope_length: int | Mapping[str, int] = 25
     slope_threshold: float | Mapping[str, float] = 0.05
-    zero_slope_count: int = 25
+    zero_slope_count: int = 12
     slope_z: float = 3.0
     magnitude_z: float = 4.0
     jump_threshold: float = 0.5
     jump_pre: int = 50
     jump_post: int = 300
     jump_within_step: bool = True
+    jump_signals: tuple[str, ...] | None = None
     horizon: int | None = None
     suspend: bool | Mapping[str, bool] = True
     nominal_window: tuple[float, float] | None = None
@@ -305,6 +336,16 @@ class MonitorConfig:
         int_at_least("jump_post", 0)
         if not isinstance(self.jump_within_step, (bool, np.bool_)):
             raise ValueError(f"jump_within_step: expected a bool, got {self.jump_within_step!r}")
+        if self.jump_signals is not None:
+            js = self.jump_signals
+            if (isinstance(js, str) or not isinstance(js, (tuple, list, set, frozenset))
+                    or not all(isinstance(x, str) and x for x in js)):
+                raise ValueError(f"jump_signals: expected a tuple of signal names (str) or "
+                                 f"None, got {js!r}")
+            if isinstance(js, (tuple, list)) and len(set(js)) != len(js):
+                raise ValueError(f"jump_signals: duplicated names in {js!r}")
+            object.__setattr__(self, "jump_signals",
+                               tuple(js) if isinstance(js, (tuple, list)) else tuple(sorted(js)))
         if self.noise_estimator not in ("autocov", "batch_means"):
             raise ValueError(f"noise_estimator: expected 'autocov' or 'batch_means', got "
                              f"{self.noise_estimator!r}")
@@ -351,6 +392,10 @@ class MonitorConfig:
     def slope_length_for(self, signal: str) -> int:
         """The derivative filter length for ``signal`` (samples)."""
         return int(self._lookup(self.slope_length, signal, 25))
+
+    def jump_for(self, signal: str) -> bool:
+        """Whether the '?' test runs on ``signal`` (``jump_signals`` None or listing it)."""
+        return self.jump_signals is None or signal in self.jump_signals
 
     def suspend_for(self, signal: str) -> bool:
         """Whether ``signal`` may be suspended."""
@@ -514,7 +559,8 @@ def monitor_signal(
         detection starts at sample ``stop``.
     config : MonitorConfig, optional
     name : str
-        Signal name (per-signal settings, error messages).
+        Signal name (per-signal settings such as ``jump_signals``, error
+        messages).
     mu0, sigma : float, optional
         Nominal value and GLR sigma given directly (else estimated on the
         nominal window by :func:`nominal_statistics`).
@@ -609,11 +655,12 @@ def monitor_signal(
         if m == m_det:
             first_row = i
             cur_mag = Sym.PLUS if jump > 0 else Sym.MINUS
-            a0 = max(hi, onset - cfg.jump_pre)
-            a1 = min(n, alarm + cfg.jump_post + 1)
-            dres = discontinuity_test(r[a0:a1], sigma, cfg.jump_threshold, dt=dt)
-            jumped = dres.jump and (not cfg.jump_within_step or alarm - onset < spt)
-            jstat[i] = dres.statistic
+            if cfg.jump_for(name):
+                a0 = max(hi, onset - cfg.jump_pre)
+                a1 = min(n, alarm + cfg.jump_post + 1)
+                dres = discontinuity_test(r[a0:a1], sigma, cfg.jump_threshold, dt=dt)
+                jumped = dres.jump and (not cfg.jump_within_step or alarm - onset < spt)
+                jstat[i] = dres.statistic
         else:
             seg = r[k - spt + 1: k + 1]
             z = seg.mean() * math.sqrt(seg.size) / sigma
@@ -809,6 +856,11 @@ def _read_input(recording: Any, cfg: MonitorConfig) -> tuple[pd.DataFrame, float
         names = [str(c) for c in frame.columns if c != "time"]
     if not names:
         raise ValueError("recording: no signal columns besides 'time'")
+    if cfg.jump_signals is not None:
+        unknown = [s for s in cfg.jump_signals if s not in names]
+        if unknown:
+            raise ValueError(f"config.jump_signals: {unknown} are not among the monitored "
+                             f"signals {names}")
     for c in names:
         try:
             v = frame[c].to_numpy(dtype=float)
