@@ -69,7 +69,7 @@ def hand_tcg():
 def test_bond_graph_matches_hand_list_hybrid():
     """The bond-graph TCG with only Chose_lo fast and the expansion coupling is the hybrid
     TCG of cooling_model.md 4.2/4.3: every fault's signatures at T1 T2 P1 P2 agree."""
-    ours = tl.cooling_model(fast=("Chose_lo",), expansion=True)
+    ours = tl.cooling_model(fast=("Chose_lo",), expansion=True, lag=False, negligible=())
     hand = hand_tcg()
     params = sorted(set(hand.params()) & set(ours.params()))
     assert len(params) >= 11
@@ -117,7 +117,7 @@ def test_which_variant_lets_the_large_leak_jump():
 
 
 def test_thermocouple_lag_adds_one_order():
-    a = tl.predict_signatures(tl.cooling_model(), "Rleak-", 3)
+    a = tl.predict_signatures(tl.cooling_model(lag=False), "Rleak-", 3)
     b = tl.predict_signatures(tl.cooling_model(lag=True), "Rleak-", 3)
     assert str(a["T2"])[:3] == "0+-" and str(b["T2"])[:3] == "00+"
     assert str(a["P2"]) == str(b["P2"])
@@ -127,17 +127,14 @@ REF = Path(__file__).parent / "reference" / "first_deviations.csv"
 
 #: (fault, sensor) -> why the earliest simulated deviation has the other sign.
 EXPLAINED = {
-    # T1 = housing temperature.  Less flow first cools the housing (less advected heat,
-    # proportional to T_b - T_th = 0.16 K), but the block coolant T_b heats up (driven by
-    # T_m - T_b = 4.6 K) and the housing follows; the first-order '-' is far below the
-    # 0.01 K tolerance before the second-order '+' takes over.  Same mechanism for the
-    # other flow-reducing faults, reversed for the stuck-open thermostat.
-    ("Rleak-", "T1"): "tiny order-1 housing cooling masked by the order-2 block heating",
-    ("Rrad+", "T1"): "same as Rleak- at T1",
-    ("Rhose_up+", "T1"): "same as Rleak- at T1",
-    ("Rhose_lo+", "T1"): "same as Rleak- at T1",
-    ("Rblock+", "T1"): "same as Rleak- at T1",
-    ("Rthermo-", "T1"): "reverse of Rleak- at T1",
+    # T1 = housing temperature.  The default model drops the coupling Q_e -> q_adv_th
+    # (gain rho*cp*(T_b - T_th), T_b - T_th = 0.17 K: negligible, cooling.NEGLIGIBLE_DELTA_T),
+    # so the flow-reducing faults predict the order-2 warming via T_b at T1 (the 3 s
+    # lag adds an order).  Under the two largest flow drops (pump at half speed,
+    # thermostat nearly closed) the dropped coupling does win the first 0.01 K: the
+    # noise-free housing first cools.  These are the price of the default.
+    ("Hpump-", "T1"): "large flow drop: the dropped Q_e -> q_adv_th coupling wins at first",
+    ("Rthermo+", "T1"): "same as Hpump- at T1",
     # radiator leak: the warm-up comes from the core uncovering (the 'wet' mode switch
     # of cooling_model.md 3.5), not in the nominal TCG
     ("Rleak_rad-", "T2"): "mode switch (core uncovering) outside the nominal TCG",
@@ -151,7 +148,6 @@ EXPLAINED = {
     ("Irad_out+", "P1"): "Ipump taken as instantaneous; in the plant the top tank wins",
     # fan failure at P2: pressures follow temperatures through the coolant's thermal
     # expansion, which the default diagnosis model leaves out (expansion=True matches)
-    ("Grad-", "P2"): "thermal-expansion coupling off by default",
 }
 
 
@@ -182,3 +178,53 @@ def test_physics_first_deviation_signs():
     # the expansion coupling restores the fan-failure pressure sign
     sig = tl.predict_signatures(tl.cooling_model(expansion=True), "Grad-", 3)["P2"]
     assert sig.first_nonzero()[1].value == "+"
+
+
+def test_negligible_coupling_is_the_housing_advection():
+    """The gain of a flow -> advection edge is rho*cp*dT.  From the testbed plant's own
+    steady state (independent of the model's constants): T_b - T_th = 0.17 K, far below
+    the 0.5 K bound, the other two differences 3.4-3.6 K."""
+    from transcend_lab.model import cooling
+    from transcend_lab.testbed import PlantParams, steady_state
+    out = steady_state(PlantParams()).outputs
+    assert abs(out["T2"] - out["T1"]) == pytest.approx(0.166, abs=0.02)
+    assert abs(out["T_r"] - out["T2"]) > 3 and abs(out["T1"] - out["T_r"]) > 3
+    assert cooling.NEGLIGIBLE_COUPLINGS == (("Q_e", "q_adv_th"),)
+    for key, dt in cooling.COUPLING_DELTA_T.items():
+        assert (abs(dt) < cooling.NEGLIGIBLE_DELTA_T) == (key == ("Q_e", "q_adv_th"))
+
+
+def test_negligible_coupling_changes_the_t1_prediction():
+    """Rhose_lo+ lowers Q_e.  Kept (no lag), Q_e -> q_adv_th (+1) -> T_th (dt) gives T1 '-'
+    at order 1.  Dropped, only Q_e -> q_adv_b (-1) -> T_b (dt) -> q_adv_th (+1) -> T_th (dt)
+    remains: '+' at order 2; with the 3 s lag one order later.  As an unknown-sign edge it
+    gives '.' at order 1 (never refutes)."""
+    def t1(**kw):
+        return str(tl.predict_signatures(tl.cooling_model(**kw), "Rhose_lo+", 3)["T1"])
+    assert t1(lag=False, negligible=())[:2] == "0-"
+    assert t1(lag=False)[:3] == "00+"
+    assert t1() == "000+"
+    assert t1(lag=False, negligible_as="unknown")[:2] == "0."
+
+
+def test_cooling_model_bad_options():
+    with pytest.raises(ValueError, match="negligible"):
+        tl.cooling_model(negligible=[("Q_e", "nope")])
+    with pytest.raises(ValueError, match="negligible"):
+        tl.cooling_model(negligible="none")
+    with pytest.raises(ValueError, match="negligible_as"):
+        tl.cooling_model(negligible_as="ignore")
+    with pytest.raises(ValueError, match="expansion"):
+        tl.cooling_model(expansion=("T_m",))
+
+
+def test_default_expansion_only_from_the_radiator():
+    """Default: T_r -> P_top only.  Grad- (fan failure) heats T_r at order 1, so the air
+    pocket pressure and with it P1/P2 rise: '+' at order 2 (T_r dt, Crad effort)."""
+    t = tl.cooling_model()
+    assert {u for u, w in t.graph.in_edges("P_top") if not t.graph.edges[u, w]["integrating"]} \
+        >= {"T_r"}
+    assert not {"T_b", "T_th"} & set(t.graph.predecessors("P_top"))
+    sig = tl.predict_signatures(t, "Grad-", 3)
+    assert sig["P2"].first_nonzero()[1].value == "+"
+    assert sig["P1"].first_nonzero()[1].value == "+"

@@ -81,9 +81,12 @@ def test_cooling_groups():
     """Default cooling model (the paper's faults) at T1 T2 P1 P2: Rleak- and Irad_out+ are
     one group (the paper's result), and the series elements of the pump branch (Ipump
     fast: Hpump-, Rblock+, Rhose_lo+, Rthermo+ all lower the flow at once).  The extended
-    set adds Crad+/Rleak_up- (and the reverse) as a group of their own: over the whole
+    set adds Crad+/Rleak_up- (and the reverse) as a group of their own.  With the
+    radiator-temperature expansion edge (default) Grad+ and Rleak_rad- both first move
+    P_top down (cooler radiator coolant / draining top tank) and pair up: over the whole
     signature their T2 goes '0-' where Rleak-'s goes '0+'."""
-    base = [["Hpump+", "Rblock-", "Rhose_lo-", "Rthermo-"],
+    base = [["Grad+", "Rleak_rad-"], ["Grad-", "Rleak_rad+"],
+            ["Hpump+", "Rblock-", "Rhose_lo-", "Rthermo-"],
             ["Hpump-", "Rblock+", "Rhose_lo+", "Rthermo+"],
             ["Irad_out+", "Rleak-"], ["Irad_out-", "Rleak+"]]
     got = sorted(sorted(map(str, g)) for g in tl.diagnosability(tl.cooling_model()).groups)

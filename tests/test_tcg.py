@@ -60,3 +60,16 @@ def test_with_measurements_and_copy():
     t = TemporalCausalGraph.from_edges([("a", "b"), ("b", "c", -1, True)], ["c"])
     u = t.with_measurements(["c", "a"])
     assert u.measurements == {"c": "c", "a": "a"} and t.measurements == {"c": "c"}
+
+
+def test_unknown_sign_edge():
+    """a -> b of unknown sign: forward propagation gives '.' at b (order 0), the backward
+    search from b does not cross it, so no hypothesis about the fault R at a."""
+    from transcend_lab.diagnosis.hypotheses import backward_labels
+    from transcend_lab.diagnosis.signatures import propagate
+    t = TemporalCausalGraph.from_edges([("x", "a", 1, False, "R", 1), ("a", "b", 1)], ["b"])
+    t.mark_unknown_sign("a", "b")
+    assert propagate(t, "R+", order=1)["b"] == [2, 0]
+    assert set(backward_labels(t, "b", "+")) == {"b"}
+    with pytest.raises(ValueError, match="not in the graph"):
+        t.mark_unknown_sign("b", "a")

@@ -77,11 +77,11 @@ def test_sensor_explorer_groups():
         w = sensor_explorer(ext)
     sensors, order = w.kwargs_widgets[:2]
     assert "P_top" in sensors.options
-    assert w.result.axes[0].get_title() == "sensors P1, P2, T1, T2: 6 indistinguishable groups"
+    assert w.result.axes[0].get_title() == "sensors P1, P2, T1, T2: 8 indistinguishable groups"
     with quiet():
         sensors.value = ("P1", "P2", "T1", "T2", "P_top")
     assert w.result.axes[0].get_title() == \
-        "sensors P1, P2, T1, T2, P_top: 2 indistinguishable groups"
+        "sensors P1, P2, T1, T2, P_top: 4 indistinguishable groups"
     texts = cell_texts(w.result.axes[0])
     col = next(c for (r, c), t in texts.items() if r == 0 and t == "P_top")
     ptop = {texts[(r, -1)]: texts[(r, col)] for (r, c) in texts if c == -1}
@@ -89,7 +89,7 @@ def test_sensor_explorer_groups():
     assert ptop["Rleak-"][:2] == "0-" and ptop["Irad_out+"][:2] == "0."
     with quiet():
         w2 = sensor_explorer()
-    assert w2.result.axes[0].get_title() == "sensors P1, P2, T1, T2: 4 indistinguishable groups"
+    assert w2.result.axes[0].get_title() == "sensors P1, P2, T1, T2: 6 indistinguishable groups"
     with pytest.raises(ValueError, match="sensors"):
         show_sensor_groups(())
     with pytest.raises(ValueError, match="extra"):

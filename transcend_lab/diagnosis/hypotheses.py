@@ -75,7 +75,7 @@ def backward_labels(tcg: TemporalCausalGraph, measurement: str, deviation: str |
             continue
         labels[v] = (sv, ndt)
         for u, d in g.pred[v].items():
-            if u in labels:
+            if u in labels or d.get("unknown"):  # unknown sign: no explanation through it
                 continue
             nd = ndt + (1 if d["integrating"] else 0)
             if max_integrations is not None and nd > max_integrations:

@@ -105,7 +105,7 @@ def propagate(tcg: TemporalCausalGraph, fault: Fault | str, order: int = 3,
                     x = vu[n]
                 if x == 0:
                     continue
-                x = x if x == _UNK else gain * x
+                x = _UNK if (x == _UNK or gain == 0) else gain * x  # gain 0: unknown sign
                 if c == 0:
                     c = x
                 elif c != x:

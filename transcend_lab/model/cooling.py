@@ -40,14 +40,23 @@ TCG of cooling_model.md 4.2) P1 cannot jump under Rleak-, so the large leak's
 '?' on P1 would refute the true fault; with full causality (``fast=()``)
 neither pressure can jump.
 
+**Defaults of** :func:`cooling_model` **and why** (checked with the real pipeline
+on every testbed scenario, seeds 0-2): ``fast='auto'`` (above);
+``negligible='auto'`` drops the flow -> housing-advection edge
+``Q_e -> q_adv_th`` (gain rho*cp*(T_b - T_th), 0.17 K: its sign is not what
+T1 sees; diagnosis.md a.2); ``lag=True`` (3 s thermocouples);
+``expansion=('T_r',)`` (the fan failure's first alarm is the expanding
+radiator coolant; the T_b/T_th edges would let Rhose_up- survive the large
+leak); ``faults='paper'``.
+
 Examples
 --------
 >>> tcg = cooling_model()
 >>> sorted(tcg.measurements.items())
-[('P1', 'P1'), ('P2', 'P2'), ('T1', 'T_th'), ('T2', 'T_b')]
+[('P1', 'P1'), ('P2', 'P2'), ('T1', 'T1m'), ('T2', 'T2m')]
 >>> from transcend_lab.diagnosis.signatures import predict_signatures
 >>> {m: str(s) for m, s in predict_signatures(tcg, 'Rleak-', order=2).items()}
-{'P1': '-..', 'P2': '-..', 'T1': '0-+', 'T2': '0+-'}
+{'P1': '-..', 'P2': '-..', 'T1': '000', 'T2': '00+'}
 """
 
 from __future__ import annotations
@@ -58,7 +67,8 @@ from .bondgraph import BondGraph
 from .tcg import TemporalCausalGraph
 
 __all__ = ["cooling_bond_graph", "cooling_model", "TIME_CONSTANTS", "FAULT_PARAMETERS",
-           "SAMPLE_TIME", "PAPER_FAULTS"]
+           "SAMPLE_TIME", "PAPER_FAULTS", "COUPLING_DELTA_T", "NEGLIGIBLE_DELTA_T",
+           "NEGLIGIBLE_COUPLINGS"]
 
 #: The fault parameters of DESIGN.md Sec. 7.
 FAULT_PARAMETERS: tuple[str, ...] = ("Rleak", "Irad_out", "Rrad", "Rleak_rad", "Rthermo", "Hpump",
@@ -99,9 +109,34 @@ def _time_constants() -> dict[str, float]:
 #: Storage-element time constants (s) at the nominal operating point.
 TIME_CONSTANTS: dict[str, float] = _time_constants()
 
+#: Nominal temperature difference (K) that sets the gain rho*cp*dT of each
+#: flow -> advection coupling (the nonlinear edges Q -> q_adv of the thermal
+#: pseudo bond graph).  Steady state of the testbed plant at the nominal
+#: operating point (cooling_model.md 3.8/3.9): T_b = 89.06, T_th = 88.90,
+#: T_r = 85.45 degC.
+COUPLING_DELTA_T: dict[tuple[str, str], float] = {
+    ("Q_e", "q_adv_b"): 85.45 - 89.06,    # T_r - T_b
+    ("Q_e", "q_adv_th"): 89.06 - 88.90,   # T_b - T_th
+    ("Q_uh", "q_adv_r"): 88.90 - 85.45,   # T_th - T_r
+}
 
-def cooling_bond_graph(lag: bool = False, expansion: bool = True,
-                       faults: Iterable[str] | None = None) -> BondGraph:
+#: Bound (K) on |dT| below which a flow -> advection coupling is negligible.
+#: Through such an edge a flow change dQ moves the downstream temperature by at
+#: most |dT| * |dQ|/Q, i.e. < 0.5 K even if the flow stops, while the order-2
+#: path through the upstream temperature (dT ~ 3.5 K) moves it by several K;
+#: the order-1 sign is then not what the sensor sees (diagnosis.md a.2,
+#: "Nonlinear edges": a sign that cannot be fixed reliably is unknown).
+NEGLIGIBLE_DELTA_T: float = 0.5
+
+#: Couplings dropped by default (``negligible='auto'``): only Q_e -> q_adv_th
+#: (|T_b - T_th| = 0.17 K; the other two have 3.4-3.6 K).
+NEGLIGIBLE_COUPLINGS: tuple[tuple[str, str], ...] = tuple(
+    k for k, dt in COUPLING_DELTA_T.items() if abs(dt) < NEGLIGIBLE_DELTA_T)
+
+
+def cooling_bond_graph(lag: bool = False, expansion: bool | Iterable[str] = True,
+                       faults: Iterable[str] | None = None,
+                       negligible: Iterable[tuple[str, str]] = ()) -> BondGraph:
     """The cooling system's bond graph (hydraulic + thermal pseudo bond graph + couplings).
 
     Parameters
@@ -110,12 +145,15 @@ def cooling_bond_graph(lag: bool = False, expansion: bool = True,
         Add the thermocouples' first-order lag (tau 3 s, cooling_model.md 3.6) as
         storage elements ``T1m``/``T2m`` fed by the coolant temperatures, and
         measure those instead of the coolant temperatures.
-    expansion : bool
-        Include the thermal-expansion coupling of the coolant temperatures into
-        the air-pocket pressure.
+    expansion : bool or iterable of str
+        Thermal-expansion couplings into the air-pocket pressure: True = from
+        every coolant temperature (``T_b``, ``T_th``, ``T_r``), or a subset.
     faults : iterable of str, optional
         Parameters that are fault candidates (default :data:`FAULT_PARAMETERS`);
         the others stay in the graph without a fault label.
+    negligible : iterable of (variable, element)
+        Modulation edges left out (negligible nonlinear couplings, e.g.
+        :data:`NEGLIGIBLE_COUPLINGS`).
 
     >>> bg = cooling_bond_graph()
     >>> sorted(bg.sensors)
@@ -207,7 +245,18 @@ def cooling_bond_graph(lag: bool = False, expansion: bool = True,
     B("q_wax", "0_W")
     B("0_W", "Cwax")
     # couplings (signal edges); advection q = rho cp Q (T_upstream - T)
-    M = bg.add_modulation
+    drop = set()
+    for pair in negligible:
+        if not (isinstance(pair, tuple) and len(pair) == 2):
+            raise ValueError(f"negligible: expected (variable, element) pairs, got {pair!r}")
+        drop.add(pair)
+    dropped: set[tuple[str, str]] = set()
+
+    def M(var: str, el: str, gain: int) -> None:
+        if (var, el) in drop:
+            dropped.add((var, el))
+        else:
+            bg.add_modulation(var, el, gain)
     M("Q_e", "q_adv_b", -1)      # T_r < T_b nominally
     M("T_r", "q_adv_b", +1)
     M("T_b", "q_adv_b", -1)
@@ -220,8 +269,18 @@ def cooling_bond_graph(lag: bool = False, expansion: bool = True,
     M("T_b", "q_wax", +1)        # wax pellet sits in the block outflow
     M("T_wax", "q_wax", -1)
     M("T_wax", "Rthermo", -1)    # hotter wax opens the valve
+    temps = ("T_b", "T_th", "T_r")
+    if expansion is True:
+        expansion = temps
+    elif expansion is False or expansion is None:
+        expansion = ()
+    else:
+        expansion = tuple(expansion)
+        if not set(expansion) <= set(temps):
+            raise ValueError(f"expansion: expected a bool or a subset of {temps}, "
+                             f"got {expansion!r}")
     if expansion:
-        for t in ("T_b", "T_th", "T_r"):
+        for t in expansion:
             M(t, "Crad", +1)     # thermal expansion compresses the air pocket
     bg.add_sensor("P1", "P1")
     bg.add_sensor("P2", "P2")
@@ -239,12 +298,16 @@ def cooling_bond_graph(lag: bool = False, expansion: bool = True,
     else:
         bg.add_sensor("T1", "T_th")
         bg.add_sensor("T2", "T_b")
+    if drop - dropped:
+        raise ValueError(f"negligible: no such coupling(s) {sorted(drop - dropped)}")
     return bg
 
 
-def cooling_model(fast: str | Iterable[str] = "auto", lag: bool = False,
-                  expansion: bool = False, faults: str | Iterable[str] | None = None,
-                  sample_time: float = SAMPLE_TIME) -> TemporalCausalGraph:
+def cooling_model(fast: str | Iterable[str] = "auto", lag: bool = True,
+                  expansion: bool | Iterable[str] = ("T_r",), faults: str | Iterable[str] | None = None,
+                  sample_time: float = SAMPLE_TIME,
+                  negligible: str | Iterable[tuple[str, str]] = "auto",
+                  negligible_as: str = "drop") -> TemporalCausalGraph:
     """The TCG of the cooling system's diagnosis model, measurements T1 T2 P1 P2.
 
     **Default fault set: the paper's components.**  Manders et al. (2000,
@@ -278,19 +341,49 @@ def cooling_model(fast: str | Iterable[str] = "auto", lag: bool = False,
         4.2, ``()`` the full-causality TCG.
     lag : bool
         Model the 3 s thermocouple lag (T1/T2 then measure lagged nodes
-        ``T1m``/``T2m``, one integration further away).
-    expansion : bool
-        Keep the thermal-expansion coupling T -> P_top.  Off by default: it is a
-        *slow* coupling (the coolant warms by ~0.01 K during a hydraulic
-        transient, i.e. ~0.02 kPa at +2.1 kPa/K, far below the pressure
-        symbol thresholds), the dual of the fast storage elements; kept, it
-        makes every order-1 pressure prediction ambiguous.
+        ``T1m``/``T2m``, one integration further away).  On by default: the
+        testbed's thermocouples have tau = 3 s (cooling_model.md 3.6), so
+        what the sensors see is one integration behind the coolant; on the
+        testbed (seeds 0-2) it keeps radiator_leak 3/3 (2/3 without) and
+        changes no large/small-leak result.
+    expansion : bool or iterable of str
+        Thermal-expansion couplings T -> P_top (+2.1 kPa/K of mean coolant
+        temperature).  Default ``('T_r',)``: only the radiator coolant, the
+        temperature a fan/radiator fault moves first.  Without it
+        ``fan_failure`` (Grad-) is never a candidate: its first alarm is the
+        pressure rise of the expanding coolant (0/3 -> 3/3 seeds).  The edges
+        from ``T_b`` and ``T_th`` are left out: during a hydraulic transient
+        the coolant warms by ~0.01 K (~0.02 kPa, far below the pressure
+        symbol thresholds), but in the qualitative model the ``T_b`` edge
+        makes the order-2 pressure signs of the flow faults ambiguous, so
+        ``Rhose_up-`` would survive the large leak (3 candidates instead of
+        the paper's 2).  ``T_th`` (0.3 L of 16 L) is negligible by volume.
+        ``True``: all three; ``False``: none (the model before 2026-12).
     faults : 'paper', 'all' or iterable of str, optional
         Fault parameters.  None or ``'paper'`` (default): :data:`PAPER_FAULTS`;
         ``'all'``: :data:`FAULT_PARAMETERS` (DESIGN.md Sec. 7).  Parameters
         of fast elements are dropped in either case.
     sample_time : float
         Sample time (s) for ``fast='auto'``.
+    negligible : 'auto' or iterable of (variable, element)
+        Nonlinear couplings left out because their sign at the nominal point
+        cannot be fixed reliably (diagnosis.md a.2).  ``'auto'``:
+        :data:`NEGLIGIBLE_COUPLINGS`, the flow -> advection edges whose
+        driving temperature difference (:data:`COUPLING_DELTA_T`) is below
+        :data:`NEGLIGIBLE_DELTA_T` = 0.5 K, i.e. ``Q_e -> q_adv_th``
+        (gain rho*cp*(T_b - T_th), T_b - T_th = 0.17 K, 4.6 % of the
+        3.6 K of ``Q_e -> q_adv_b``).  Kept, it predicts an order-1 T1 fall
+        for every flow decrease, but a 50 % flow drop moves T_th by only
+        0.08 K that way while T_b (T2) warms by ~2 K and carries T1 with it
+        (tau 0.57 s), so T1 is seen rising: the hose, block, pump and
+        thermostat faults were refuted on the testbed (0/3 seeds kept for
+        the hose/block faults, 3/3 without the edge).  ``()`` keeps every
+        coupling.
+    negligible_as : {'drop', 'unknown'}
+        ``'drop'`` (default): leave the negligible couplings out;
+        ``'unknown'``: keep them with an unknown sign
+        (:meth:`~transcend_lab.model.tcg.TemporalCausalGraph.mark_unknown_sign`):
+        their paths then give '.' (never refuting) instead of nothing.
 
     Returns
     -------
@@ -319,4 +412,24 @@ def cooling_model(fast: str | Iterable[str] = "auto", lag: bool = False,
             raise ValueError(
                 f"sample_time: expected a positive number of seconds, got {sample_time!r}")
         fast = [k for k, tau in TIME_CONSTANTS.items() if tau < sample_time]
-    return cooling_bond_graph(lag=lag, expansion=expansion, faults=faults).to_tcg(fast=fast)
+    if isinstance(negligible, str):
+        if negligible != "auto":
+            raise ValueError(f"negligible: expected 'auto' or an iterable of (variable, element) "
+                             f"pairs, got {negligible!r}")
+        negligible = NEGLIGIBLE_COUPLINGS
+    negligible = tuple(negligible)
+    if negligible_as not in ("drop", "unknown"):
+        raise ValueError(f"negligible_as: expected 'drop' or 'unknown', got {negligible_as!r}")
+    if negligible_as == "drop":
+        return cooling_bond_graph(lag=lag, expansion=expansion, faults=faults,
+                                  negligible=negligible).to_tcg(fast=fast)
+    bg = cooling_bond_graph(lag=lag, expansion=expansion, faults=faults)
+    known = {(var, el) for var, el, _ in bg.modulations}
+    if set(negligible) - known:
+        raise ValueError(f"negligible: no such coupling(s) {sorted(set(negligible) - known)}")
+    tcg = bg.to_tcg(fast=fast)
+    for var, el in negligible:
+        head = next(w for u, w in tcg.graph.out_edges(var)
+                    if w in (el, f"f_{el}", f"e_{el}"))
+        tcg.mark_unknown_sign(var, head)
+    return tcg

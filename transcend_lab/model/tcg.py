@@ -192,12 +192,29 @@ class TemporalCausalGraph:
         return (self.graph.number_of_nodes(), self.graph.number_of_edges(), id(self.graph),
                 len(self._node_params))
 
+    def mark_unknown_sign(self, u: str, v: str) -> None:
+        """Declare the sign of the edge ``u -> v`` unknown (diagnosis.md a.2,
+        "Nonlinear edges": a sign that a sensitivity analysis at the nominal
+        point cannot fix reliably).  Forward propagation then carries ``'.'``
+        over it (never refutes) and the backward search does not cross it.
+
+        >>> t = TemporalCausalGraph.from_edges([('a', 'b', 1, False, 'R', 1)], ['b'])
+        >>> t.mark_unknown_sign('a', 'b'); t.graph.edges['a', 'b']['unknown']
+        True
+        """
+        if not self.graph.has_edge(u, v):
+            raise ValueError(f"edge {u!r} -> {v!r}: not in the graph")
+        self.graph.edges[u, v]["unknown"] = True
+        self._pred_cache = None
+
     def predecessor_lists(self) -> dict[str, list[tuple[str, int, bool]]]:
-        """``node -> [(u, gain, integrating), ...]`` (cached until the graph changes)."""
+        """``node -> [(u, gain, integrating), ...]`` (cached until the graph changes);
+        ``gain`` is 0 for an edge of unknown sign (:meth:`mark_unknown_sign`)."""
         cached = getattr(self, "_pred_cache", None)
         if cached is not None and cached[0] == self._key():
             return cached[1]
-        preds = {v: [(u, d["gain"], d["integrating"]) for u, d in self.graph.pred[v].items()]
+        preds = {v: [(u, 0 if d.get("unknown") else d["gain"], d["integrating"])
+                     for u, d in self.graph.pred[v].items()]
                  for v in self.graph}
         self._pred_cache = (self._key(), preds)
         return preds

@@ -142,7 +142,7 @@ def plot_sensor_groups(tcg: TemporalCausalGraph, sensors: Iterable[str] | None =
     >>> import transcend_lab as tl
     >>> fig = plot_sensor_groups(tl.cooling_model(), ['P1', 'P2', 'T1', 'T2'])
     >>> fig.axes[0].get_title()
-    'sensors P1, P2, T1, T2: 4 indistinguishable groups'
+    'sensors P1, P2, T1, T2: 6 indistinguishable groups'
     """
     d = diagnosability(tcg, measurements=None if sensors is None else list(sensors),
                        order=order)
