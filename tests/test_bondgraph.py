@@ -110,3 +110,55 @@ def test_tf_and_positive_loop():
     el = t.edge_list()
     assert ("p", "e_b2", 1, False, "n", 1) in el  # e1 = n e2
     assert ("f1", "f_b3", 1, False, "n", 1) in el  # f2 = n f1
+
+
+def test_aggregate_of_two_volumes_with_advection_loop():
+    """Two well-mixed volumes a, b on a loop: advection sources q_ab (into b, rho cp Q
+    (T_a - T_b)) and q_ba (into a, rho cp Q (T_b - T_a)) modulated by both temperatures;
+    heater Sf q_in into a, loss R G_out from b.  By hand: d(C_a T_a + C_b T_b)/dt =
+    q_in + q_ab + q_ba - f_Gout = q_in - f_Gout (q_ab + q_ba = 0).  Declared internal, the
+    advection does not enter the aggregate H; not declared, both advection sources do
+    (+1 each: what a graph that cannot see the cancellation produces)."""
+    def build(internal):
+        bg = BondGraph()
+        for j in ("a", "b"):
+            bg.add_junction("0", f"0_{j}", label=f"T_{j}")
+            bg.add_element("C", f"C{j}")
+            bg.add_bond(f"0_{j}", f"C{j}")
+        bg.add_element("Sf", "q_in")
+        bg.add_element("Sf", "q_ab")
+        bg.add_element("Sf", "q_ba")
+        bg.add_element("R", "Gout", conductance=True)
+        bg.add_bond("q_in", "0_a")
+        bg.add_bond("q_ba", "0_a")
+        bg.add_bond("q_ab", "0_b")
+        bg.add_bond("0_b", "Gout")
+        for src, up, down in (("q_ab", "T_a", "T_b"), ("q_ba", "T_b", "T_a")):
+            bg.add_modulation(up, src, +1)
+            bg.add_modulation(down, src, -1)
+        bg.add_aggregate("H", ("Ca", "Cb"), internal=internal)
+        return bg.to_tcg().graph
+    g = build(("q_ab", "q_ba"))
+    assert {u: g.edges[u, "H"]["gain"] for u in g.predecessors("H")} == \
+        {"f_q_in": 1, "f_Gout": -1}
+    assert all(g.edges[u, "H"]["integrating"] for u in g.predecessors("H"))
+    g = build(())
+    assert {u: g.edges[u, "H"]["gain"] for u in g.predecessors("H")} == \
+        {"f_q_in": 1, "f_Gout": -1, "f_q_ab": 1, "f_q_ba": 1}
+
+
+def test_aggregate_bad_input():
+    bg = BondGraph()
+    bg.add_junction("0", "0_a", label="T")
+    bg.add_element("C", "Ca")
+    bg.add_element("C", "Cb")
+    bg.add_element("R", "G", conductance=True)
+    bg.add_element("Sf", "q")
+    with pytest.raises(ValueError, match="storages"):
+        bg.add_aggregate("H", ("Ca", "G"))
+    with pytest.raises(ValueError, match="storages"):
+        bg.add_aggregate("H", ("Ca",))
+    with pytest.raises(ValueError, match="storages"):
+        bg.add_aggregate("H", ("Ca", "Ca"))
+    with pytest.raises(ValueError, match="internal"):
+        bg.add_aggregate("H", ("Ca", "Cb"), internal=("G",))

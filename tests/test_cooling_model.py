@@ -146,8 +146,6 @@ EXPLAINED = {
     # once and P1 falls over Rhose_up; in the plant Q_e lags 12 ms while the top tank
     # fills, and P1 first rises by 0.8 kPa
     ("Irad_out+", "P1"): "Ipump taken as instantaneous; in the plant the top tank wins",
-    # fan failure at P2: pressures follow temperatures through the coolant's thermal
-    # expansion, which the default diagnosis model leaves out (expansion=True matches)
 }
 
 
@@ -175,8 +173,8 @@ def test_physics_first_deviation_signs():
             mismatches.add((r.fault, r.sensor))
     assert checked >= 35
     assert mismatches == set(EXPLAINED)
-    # the expansion coupling restores the fan-failure pressure sign
-    sig = tl.predict_signatures(tl.cooling_model(expansion=True), "Grad-", 3)["P2"]
+    # the fan failure's pressure sign comes from the expansion coupling
+    sig = tl.predict_signatures(tl.cooling_model(), "Grad-", 3)["P2"]
     assert sig.first_nonzero()[1].value == "+"
 
 
@@ -216,15 +214,52 @@ def test_cooling_model_bad_options():
         tl.cooling_model(negligible_as="ignore")
     with pytest.raises(ValueError, match="expansion"):
         tl.cooling_model(expansion=("T_m",))
+    with pytest.raises(ValueError, match="expansion"):
+        tl.cooling_model(expansion="median")
 
 
-def test_default_expansion_only_from_the_radiator():
-    """Default: T_r -> P_top only.  Grad- (fan failure) heats T_r at order 1, so the air
-    pocket pressure and with it P1/P2 rise: '+' at order 2 (T_r dt, Crad effort)."""
+def test_mean_expansion_node_sees_only_boundary_heat():
+    """Hand derivation (cooling_model.md 3.3, 3.5).  With H = rho*cp*(V_b T_b + V_th T_th +
+    V_r T_r), dH/dt = q_j + q_adv_b - (q_thl - q_adv_th) + q_adv_r - q_rej, and
+    q_adv_b + q_adv_th + q_adv_r = rho*cp*[Q_e (T_r - T_b) + Q_e (T_b - T_th)
+    + Q_e (T_th - T_r)] = 0.  So T_bar = H/(rho*cp*V) has exactly three integrating
+    in-edges: q_j (+, metal -> block coolant), f_Gth (-, housing loss q_thl), f_Grad
+    (-, radiator rejection q_rej), none from advection or flows, and one instantaneous
+    out-edge to the air pocket P_top (+: expansion compresses the air).  No coolant
+    temperature T_b/T_th/T_r feeds P_top directly."""
     t = tl.cooling_model()
-    assert {u for u, w in t.graph.in_edges("P_top") if not t.graph.edges[u, w]["integrating"]} \
-        >= {"T_r"}
-    assert not {"T_b", "T_th"} & set(t.graph.predecessors("P_top"))
-    sig = tl.predict_signatures(t, "Grad-", 3)
-    assert sig["P2"].first_nonzero()[1].value == "+"
-    assert sig["P1"].first_nonzero()[1].value == "+"
+    g = t.graph
+    ins = {u: (g.edges[u, "T_bar"]["gain"], g.edges[u, "T_bar"]["integrating"])
+           for u in g.predecessors("T_bar")}
+    assert ins == {"q_j": (1, True), "f_Gth": (-1, True), "f_Grad": (-1, True)}
+    assert list(g.successors("T_bar")) == ["P_top"]
+    assert g.edges["T_bar", "P_top"]["gain"] == 1
+    assert not g.edges["T_bar", "P_top"]["integrating"]
+    assert not {"T_b", "T_th", "T_r", "Q_e", "Q_uh"} & set(g.predecessors("P_top"))
+    # the same holds without the lag and with every coupling kept
+    t2 = tl.cooling_model(lag=False, negligible=())
+    assert set(t2.graph.predecessors("T_bar")) == {"q_j", "f_Gth", "f_Grad"}
+
+
+def test_fan_failure_raises_both_pressures_at_order_1():
+    """Grad- (fan failure): q_rej falls at order 0 (conductance edge T_r -> f_Grad, effect
+    +1); f_Grad -> T_bar (-1, dt) makes T_bar rise at order 1; T_bar -> P_top -> P1 and
+    P2 (+1, +1, instantaneous with Chose_lo and Ipump fast) gives '0+' on both pressures.
+    Without expansion the pressures see nothing before order 3 (via T_r -> advection ->
+    T_wax -> Rthermo), and the separate-edge variant reaches P_top from T_r at order 1 too."""
+    sig = tl.predict_signatures(tl.cooling_model(), "Grad-", 3)
+    assert str(sig["P1"])[:2] == "0+"
+    assert str(sig["P2"])[:2] == "0+"
+    none = tl.predict_signatures(tl.cooling_model(expansion=False), "Grad-", 3)
+    assert str(none["P2"])[:2] == "00"
+
+
+def test_mean_expansion_keeps_flow_faults_definite():
+    """The spurious '.' of the separate edges: Rhose_up- raises Q_e (order 0), which cools
+    T_b (q_adv_b gain -1: T_r < T_b) and warms T_r (q_adv_r gain +1) at order 1, so
+    T_b -> P_top and T_r -> P_top give opposite signs at order 1 of P1/P2.  Through T_bar
+    the advection cancels and the first two orders are the hydraulic ones: '-+'."""
+    sep = tl.predict_signatures(tl.cooling_model(expansion=True), "Rhose_up-", 2)
+    mean = tl.predict_signatures(tl.cooling_model(), "Rhose_up-", 2)
+    assert str(sep["P2"])[:2] == "-."
+    assert str(mean["P2"])[:2] == "-+"

@@ -82,8 +82,8 @@ def test_cooling_groups():
     one group (the paper's result), and the series elements of the pump branch (Ipump
     fast: Hpump-, Rblock+, Rhose_lo+, Rthermo+ all lower the flow at once).  The extended
     set adds Crad+/Rleak_up- (and the reverse) as a group of their own.  With the
-    radiator-temperature expansion edge (default) Grad+ and Rleak_rad- both first move
-    P_top down (cooler radiator coolant / draining top tank) and pair up: over the whole
+    mean-temperature expansion (default) Grad+ and Rleak_rad- both first move P_top
+    down (cooler coolant / draining top tank) and pair up: over the whole
     signature their T2 goes '0-' where Rleak-'s goes '0+'."""
     base = [["Grad+", "Rleak_rad-"], ["Grad-", "Rleak_rad+"],
             ["Hpump+", "Rblock-", "Rhose_lo-", "Rthermo-"],

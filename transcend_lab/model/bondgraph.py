@@ -31,6 +31,15 @@ does (Mosterman & Biswas, LIPN-97 Sec. 4; DX-97 Sec. 2):
    variable they reach.  A positive-gain loop raises ``ValueError`` naming it.
 5. **Couplings** (:meth:`add_modulation`): signal edges from any variable to
    the output variable of a modulated element (MR, MSf, a C field's effort).
+6. **Aggregate storage** (:meth:`add_aggregate`): the sum of several C
+   elements' stored quantities (e.g. the total heat of the coolant volumes of a
+   thermal pseudo bond graph, whose effort is their mean temperature).  Its
+   rate is the sum of the storages' flows, i.e. of their junctions' balance
+   terms: a variable entering two of the summed balances with opposite signs
+   (an exchange between the storages) cancels exactly, and so do sources
+   declared ``internal`` (transport terms that telescope, such as advection
+   around a loop of well-mixed volumes).  The aggregate becomes a node with
+   one integrating edge from every remaining (boundary) flow.
 
 Examples
 --------
@@ -94,6 +103,7 @@ class BondGraph:
         self.modulations: list[tuple[str, str, int]] = []
         self.sensors: dict[str, str] = {}
         self.parameters: list[tuple[str, str, int]] = []
+        self.aggregates: dict[str, tuple[tuple[str, ...], tuple[str, ...]]] = {}
 
     # -- building -------------------------------------------------------------------
     def add_element(self, kind: str, name: str, param: str | None = None,
@@ -138,6 +148,49 @@ class BondGraph:
         if gain not in (1, -1) or isinstance(gain, bool):
             raise ValueError(f"gain: expected the int +1 or -1, got {gain!r}")
         self.modulations.append((variable, element, gain))
+
+    def add_aggregate(self, label: str, storages: Iterable[str],
+                      internal: Iterable[str] = ()) -> None:
+        """Aggregate storage ``label``: the summed content of the C elements ``storages``.
+
+        In the TCG, ``label`` gets an integrating edge (gain = the summed sign)
+        from every flow that enters the 0-junction balances of ``storages``,
+        except (a) a variable entering with opposite signs in two balances
+        (exchange between the summed storages: it cancels exactly) and (b) the
+        outputs of the source elements ``internal`` (transport terms whose sum
+        is identically zero; the caller derives that).  Use it for a quantity a
+        coupling depends on only through the sum (e.g. the mean coolant
+        temperature that sets the thermal expansion).
+
+        >>> bg = BondGraph()
+        >>> for j in ('0_a', '0_b'):
+        ...     bg.add_junction('0', j, label='T' + j[-1])
+        >>> bg.add_element('C', 'Ca'); bg.add_element('C', 'Cb')
+        >>> bg.add_element('R', 'G', conductance=True); bg.add_junction('1', '1_ab', label='q')
+        >>> bg.add_element('Sf', 'qin'); bg.add_element('R', 'Gout', conductance=True)
+        >>> for t, h in (('qin', '0_a'), ('0_a', 'Ca'), ('0_a', '1_ab'), ('1_ab', 'G'),
+        ...              ('1_ab', '0_b'), ('0_b', 'Cb'), ('0_b', 'Gout')):
+        ...     bg.add_bond(t, h)
+        >>> bg.add_aggregate('H', ('Ca', 'Cb'))
+        >>> sorted(e[:4] for e in bg.to_tcg().edge_list() if e[1] == 'H')
+        [('f_Gout', 'H', -1, True), ('f_qin', 'H', 1, True)]
+        """
+        storages, internal = tuple(storages), tuple(internal)
+        if not isinstance(label, str) or not label:
+            raise ValueError(f"label: expected a non-empty string, got {label!r}")
+        if label in self.aggregates:
+            raise ValueError(f"label: aggregate {label!r} already exists")
+        for c in storages:
+            if c not in self.elements or self.elements[c].kind != "C":
+                raise ValueError(f"storages: {c!r} is not a C element of the bond graph")
+        if len(set(storages)) != len(storages):
+            raise ValueError(f"storages: {storages!r} names an element twice")
+        if len(storages) < 2:
+            raise ValueError(f"storages: expected at least two C elements, got {storages!r}")
+        for q in internal:
+            if q not in self.elements or self.elements[q].kind not in ("Se", "Sf"):
+                raise ValueError(f"internal: {q!r} is not a source element of the bond graph")
+        self.aggregates[label] = (storages, internal)
 
     def add_sensor(self, name: str, variable: str) -> None:
         """Measure TCG variable ``variable`` under ``name``."""
@@ -358,6 +411,29 @@ class BondGraph:
                         edges += [(v(b1, "e"), v(b2, "f"), 1, False, p, -1 if p else None),
                                   (v(b2, "e"), v(b1, "f"), 1, False, p, -1 if p else None)]
         allnodes = set(names.values())
+        for label, (storages, internal) in self.aggregates.items():
+            if label in allnodes:
+                raise ValueError(f"aggregate {label!r}: name already used by a variable")
+            flows = set()
+            for c in storages:
+                if c in fast:
+                    raise ValueError(f"aggregate {label!r}: storage {c!r} is declared fast")
+                if active[_other(of[c][0], c)].kind != "0":
+                    raise ValueError(f"aggregate {label!r}: {c!r} must sit on a 0-junction")
+                flows.add(v(of[c][0], "f"))
+            skip = {outputs[q] for q in internal if q in outputs}
+            terms: dict[str, list[int]] = {}
+            for u, w, g, integ, _p, _eff in edges:
+                if w in flows and not integ and u not in skip:
+                    terms.setdefault(u, []).append(g)
+            for u, gs in sorted(terms.items()):
+                if u in flows or sum(gs) == 0:  # exchange between the summed storages
+                    continue
+                if len(set(gs)) > 1:
+                    raise ValueError(f"aggregate {label!r}: {u!r} enters the summed balances "
+                                     f"with gains {gs} (ambiguous)")
+                edges.append((u, label, gs[0], True, None, None))
+            allnodes.add(label)
         for var, el, gain in self.modulations:
             if el in fast:
                 continue
@@ -390,6 +466,10 @@ class BondGraph:
         tcg.graph.graph["fast_params"] = {self.elements[f].param: f for f in sorted(fast)
                                           if self.elements[f].param is not None}
         return tcg
+
+
+def _other(b: Bond, n: str) -> str:
+    return b.head if b.tail == n else b.tail
 
 
 def _resolve_algebraic_loops(edges: list, node_params: list) -> tuple[list, list]:

@@ -45,9 +45,28 @@ on every testbed scenario, seeds 0-2): ``fast='auto'`` (above);
 ``negligible='auto'`` drops the flow -> housing-advection edge
 ``Q_e -> q_adv_th`` (gain rho*cp*(T_b - T_th), 0.17 K: its sign is not what
 T1 sees; diagnosis.md a.2); ``lag=True`` (3 s thermocouples);
-``expansion=('T_r',)`` (the fan failure's first alarm is the expanding
-radiator coolant; the T_b/T_th edges would let Rhose_up- survive the large
-leak); ``faults='paper'``.
+``expansion='mean'`` (thermal expansion through the coolant's mean
+temperature, below); ``faults='paper'``.
+
+**Thermal expansion through the mean coolant temperature.**  The air pocket
+depends on the coolant temperatures only through their volume-weighted mean
+T_bar = sum_i V_i T_i / V (cooling_model.md 3.3: V_air = V_air_cold - q_top -
+beta V (T_bar - T_fill)).  Summing the storages Cb, Cth, Cr of the thermal
+pseudo bond graph (:meth:`~transcend_lab.model.bondgraph.BondGraph.add_aggregate`),
+rho cp V dT_bar/dt = q_j - q_thl - q_rej + (q_adv_b + q_adv_th + q_adv_r),
+and the advection terms telescope: rho cp [Q_e (T_r - T_b) + Q_e (T_b - T_th)
++ Q_uh (T_th - T_r)] = 0 (Q_uh = Q_e with the upper-hose leak closed; equal
+rho cp).  So ``T_bar`` is a node with integrating edges from the boundary heat
+flows only (q_j +, q_thl -, q_rej -) and one instantaneous edge T_bar -> P_top
+(+, +2.1 kPa/K).  Separate edges T_b, T_th, T_r -> P_top cannot see the
+cancellation: a flow change cools the block coolant and warms the radiator
+coolant with the mean unchanged, and the opposite-signed paths give spurious
+'.' (with ``expansion=True`` Rhose_up- survives the large leak).
+
+``expansion='mean'`` is the default on physical grounds; on the testbed
+(pipeline, seeds 0-2) it keeps the same faults as the earlier
+``('T_r',)``: 33 of 39 (``False``: 30, fan_failure 0/3), the large leak exactly
+{Irad_out+, Rleak-} in 20/20 seeds and the small leak with Rleak- in 20/20.
 
 Examples
 --------
@@ -134,7 +153,7 @@ NEGLIGIBLE_COUPLINGS: tuple[tuple[str, str], ...] = tuple(
     k for k, dt in COUPLING_DELTA_T.items() if abs(dt) < NEGLIGIBLE_DELTA_T)
 
 
-def cooling_bond_graph(lag: bool = False, expansion: bool | Iterable[str] = True,
+def cooling_bond_graph(lag: bool = False, expansion: str | bool | Iterable[str] = True,
                        faults: Iterable[str] | None = None,
                        negligible: Iterable[tuple[str, str]] = ()) -> BondGraph:
     """The cooling system's bond graph (hydraulic + thermal pseudo bond graph + couplings).
@@ -145,9 +164,11 @@ def cooling_bond_graph(lag: bool = False, expansion: bool | Iterable[str] = True
         Add the thermocouples' first-order lag (tau 3 s, cooling_model.md 3.6) as
         storage elements ``T1m``/``T2m`` fed by the coolant temperatures, and
         measure those instead of the coolant temperatures.
-    expansion : bool or iterable of str
-        Thermal-expansion couplings into the air-pocket pressure: True = from
-        every coolant temperature (``T_b``, ``T_th``, ``T_r``), or a subset.
+    expansion : 'mean', bool or iterable of str
+        Thermal-expansion couplings into the air-pocket pressure: ``'mean'`` =
+        from the aggregate ``T_bar`` (the summed coolant storages Cb + Cth + Cr,
+        advection internal; see :func:`cooling_model`), True = from every
+        coolant temperature (``T_b``, ``T_th``, ``T_r``), or a subset.
     faults : iterable of str, optional
         Parameters that are fault candidates (default :data:`FAULT_PARAMETERS`);
         the others stay in the graph without a fault label.
@@ -270,7 +291,19 @@ def cooling_bond_graph(lag: bool = False, expansion: bool | Iterable[str] = True
     M("T_wax", "q_wax", -1)
     M("T_wax", "Rthermo", -1)    # hotter wax opens the valve
     temps = ("T_b", "T_th", "T_r")
-    if expansion is True:
+    if isinstance(expansion, str) and expansion == "mean":
+        # total coolant heat H = rho*cp*(V_b T_b + V_th T_th + V_r T_r) (Cb + Cth + Cr summed);
+        # the advection terms telescope: rho*cp*[Q_e (T_r - T_b) + Q_e (T_b - T_th)
+        # + Q_uh (T_th - T_r)] = 0 for Q_uh = Q_e, so only the boundary flows q_j, q_thl,
+        # q_rej change T_bar = H / (rho*cp*V) (cooling_model.md 3.3, 3.5)
+        bg.add_aggregate("T_bar", ("Cb", "Cth", "Cr"),
+                         internal=("q_adv_b", "q_adv_th", "q_adv_r"))
+        M("T_bar", "Crad", +1)   # V_air = ... - beta V (T_bar - T_fill): +2.1 kPa/K
+        expansion = ()
+    elif isinstance(expansion, str):
+        raise ValueError(f"expansion: expected 'mean', a bool or a subset of {temps}, "
+                         f"got {expansion!r}")
+    elif expansion is True:
         expansion = temps
     elif expansion is False or expansion is None:
         expansion = ()
@@ -304,7 +337,8 @@ def cooling_bond_graph(lag: bool = False, expansion: bool | Iterable[str] = True
 
 
 def cooling_model(fast: str | Iterable[str] = "auto", lag: bool = True,
-                  expansion: bool | Iterable[str] = ("T_r",), faults: str | Iterable[str] | None = None,
+                  expansion: str | bool | Iterable[str] = "mean",
+                  faults: str | Iterable[str] | None = None,
                   sample_time: float = SAMPLE_TIME,
                   negligible: str | Iterable[tuple[str, str]] = "auto",
                   negligible_as: str = "drop") -> TemporalCausalGraph:
@@ -346,19 +380,19 @@ def cooling_model(fast: str | Iterable[str] = "auto", lag: bool = True,
         what the sensors see is one integration behind the coolant; on the
         testbed (seeds 0-2) it keeps radiator_leak 3/3 (2/3 without) and
         changes no large/small-leak result.
-    expansion : bool or iterable of str
-        Thermal-expansion couplings T -> P_top (+2.1 kPa/K of mean coolant
-        temperature).  Default ``('T_r',)``: only the radiator coolant, the
-        temperature a fan/radiator fault moves first.  Without it
+    expansion : 'mean', bool or iterable of str
+        Thermal expansion of the coolant into the air-pocket pressure
+        (+2.1 kPa per K of mean coolant temperature, cooling_model.md 3.3).
+        ``'mean'`` (default): through the heat-conserving mean temperature
+        node ``T_bar`` (module docstring): advection does not enter it, only
+        the heat crossing the coolant's boundary.  Without expansion
         ``fan_failure`` (Grad-) is never a candidate: its first alarm is the
-        pressure rise of the expanding coolant (0/3 -> 3/3 seeds).  The edges
-        from ``T_b`` and ``T_th`` are left out: during a hydraulic transient
-        the coolant warms by ~0.01 K (~0.02 kPa, far below the pressure
-        symbol thresholds), but in the qualitative model the ``T_b`` edge
-        makes the order-2 pressure signs of the flow faults ambiguous, so
-        ``Rhose_up-`` would survive the large leak (3 candidates instead of
-        the paper's 2).  ``T_th`` (0.3 L of 16 L) is negligible by volume.
-        ``True``: all three; ``False``: none (the model before 2026-12).
+        pressure rise of the expanding coolant (0/3 -> 3/3 seeds); Grad-
+        predicts '+' on P1 and P2 at order 1.  ``True``: separate edges from
+        ``T_b``, ``T_th`` and ``T_r`` (not heat-conserving: the opposite
+        advection effects on the volumes give spurious '.', and Rhose_up-
+        survives the large leak); a subset of those names keeps only those
+        edges; ``False``: none.
     faults : 'paper', 'all' or iterable of str, optional
         Fault parameters.  None or ``'paper'`` (default): :data:`PAPER_FAULTS`;
         ``'all'``: :data:`FAULT_PARAMETERS` (DESIGN.md Sec. 7).  Parameters
