@@ -9,7 +9,9 @@
 The plant trajectory is cached per scenario, so each extra seed only redraws
 the sensor noise (about 0.1-0.2 s per run).  Scenarios whose true fault the
 current monitor/model/engine combination refutes are marked ``xfail`` (strict)
-with the step, signal and rule responsible; see the notes at the marks.
+with the step, signal and rule responsible; see the notes at the marks.  The
+pump-inertia scenario asserts its documented limitation instead (Ipump is a
+fast element beyond the measurement bandwidth, so Ipump+ is never a candidate).
 """
 
 from __future__ import annotations
@@ -36,7 +38,7 @@ def _final(name: str, seed: int, model) -> tuple[list[str], object]:
 
 @pytest.mark.slow
 def test_large_leak_20_seeds(models):
-    exact = 0
+    exact = at_two = 0
     for seed in SEEDS:
         paper, run = _final("large_leak", seed, models["paper"])
         full, _ = _final("large_leak", seed, models["full"])
@@ -49,9 +51,12 @@ def test_large_leak_20_seeds(models):
         assert set(full) - set(paper) <= {"Crad+", "Rleak_up-"}
         exact += paper == ["Irad_out+", "Rleak-"]
         # the closing valve (12 s) ends refinement at step 2 (the paper) or, when the
-        # noise delays the 25 consecutive in-band slope values, at step 3
+        # noise delays the 12 consecutive in-band slope values, at step 3
         assert run.result.final_step in (2, 3), f"seed {seed}: step {run.result.final_step}"
+        at_two += run.result.final_step == 2
     assert exact == len(SEEDS)
+    # the paper's step 2 is the rule, step 3 the exception (measured: 19 of 20)
+    assert at_two >= 0.85 * len(SEEDS), f"refinement ended at step 2 in {at_two} of 20"
 
 
 @pytest.mark.slow
@@ -67,24 +72,23 @@ def test_small_leak_20_seeds(models):
     assert min(sizes) > 2
 
 
-# Why the true fault is refuted (seed 0, measured 2026-12-14); requested fixes are in
-# the issue-5 report.  T1 rule: the TCG predicts the advective order-1 effect of a
-# flow change on the thermostat housing (T_b - T_th = 0.17 K nominally, far below
-# the 0.1 K-noise detection limit), while the sensor first shows the order-2
-# block-temperature effect of the opposite sign.
+# Scenarios whose true fault the current monitor/model/engine combination refutes at
+# seed 0 (re-measured 2026-12-14 after the monitor's jump_signals / zero_slope_count 12,
+# the model's negligible couplings and lags, and the testbed's 1-10 s fault ramps);
+# the requested fixes are in the issue-5 report.
 _XFAIL = {
-    "radiator_clog": "step 0, P2: '?-' observed, Rrad+ predicts no jump (Irad_out kept as a "
-                     "storage element; I/R drops to 24 ms at R x 4, a jump at 50 Hz)",
-    "thermostat_stuck_open": "step 3, T1: '-' observed, Rthermo- predicts '+' at order 1 (T1 rule)",
-    "pump_slip": "step 5, T1: '+' observed, Hpump- predicts '-' at order 1 (T1 rule)",
-    "upper_hose_blocked": "step 8, T1: '+' observed, Rhose_up+ predicts '-' (T1 rule)",
-    "lower_hose_blocked": "step 7, T1: '+' observed, Rhose_lo+ predicts '-' (T1 rule)",
-    "block_scaled": "step 6, T1: '+' observed, Rblock+ predicts '-' (T1 rule)",
-    "fan_failure": "Grad- never generated: the first alarm (P1, P2 '+' via thermal expansion "
-                   "of the air pocket) has no path from Grad with expansion=False",
-    "pump_inertia": "Ipump is a fast element (12.6 ms < 20 ms) removed by fast='auto', "
-                    "so Ipump+ is not a fault of the model",
+    "pump_slip": "step 69, P2: one noise slope '+' (1.34 kPa/s against the 1.26 kPa/s "
+                 "band) refutes Hpump- (predicted '-' at order 1); the P2 slope had "
+                 "been '0' since step 1 (recovery -0.02 kPa/s, inside the band), so P2 "
+                 "was never suspended and stays exposed to 3-sigma slope noise",
 }
+
+# Faults outside the model by design: the pump inertia's time constant
+# I_e / R_E = 12.6 ms is below the 20 ms sample time, so the diagnosis model
+# declares the element fast (the paper, Sec. V: a transient beyond the measurement
+# bandwidth should correspond to a structural change of the model) and Ipump+ is
+# never a candidate; the scenario is kept to show the documented limitation.
+_OUTSIDE = {"pump_inertia"}
 
 OTHERS = [n for n, s in SCENARIOS.items() if s.fault is not None
           and n not in ("large_leak", "small_leak")]
@@ -92,7 +96,7 @@ OTHERS = [n for n, s in SCENARIOS.items() if s.fault is not None
 
 @pytest.mark.parametrize("name", [
     pytest.param(n, marks=pytest.mark.xfail(strict=True, reason=_XFAIL[n])) if n in _XFAIL
-    else n for n in OTHERS])
+    else n for n in OTHERS if n not in _OUTSIDE])
 def test_every_other_fault_scenario_keeps_its_true_fault(models, name):
     true = SCENARIOS[name].fault
     final, run = _final(name, 0, models["full"])
@@ -100,6 +104,29 @@ def test_every_other_fault_scenario_keeps_its_true_fault(models, name):
     assert run.trace.detected_at >= SCENARIOS[name].time, f"{name}: alarm before the fault"
     assert true in final, f"{name}: {true} not in {final}; refuted: " + "; ".join(
         f"{r.step}/{r.signal}: {r.reason}" for r in run.result.refuted if str(r.fault) == true)
+
+
+def test_pump_inertia_is_beyond_the_measurement_bandwidth(models):
+    # the time constant from the plant's own parameters (not from the diagnosis model):
+    # I_e over the incremental resistance of the engine branch, 2 k Q summed + s R_pump
+    from transcend_lab.testbed import PlantParams, steady_state
+
+    p = PlantParams()
+    ss = steady_state(p)
+    q, x = ss.outputs["Q_lps"] / 1e3, ss.outputs["x"]
+    r_e = 2 * (p.k_hlo + p.k_block + p.k_th_open / x**2 + p.k_uh) * q + p.s_pump * p.R_pump
+    tau = p.I_e / r_e
+    assert tau == pytest.approx(0.0126, abs=5e-4)
+    assert tau < 0.02  # one sample at 50 Hz
+    # so Ipump is a fast element of the diagnosis model and its fault no candidate
+    name = "pump_inertia"
+    assert SCENARIOS[name].fault == "Ipump+"
+    for model in models.values():
+        assert not tl.Transcend(model).covers("Ipump+")
+    final, run = _final(name, 0, models["full"])
+    assert run.trace.detected_at is not None and run.trace.detected_at >= SCENARIOS[name].time
+    assert "Ipump+" not in final and final, f"{name}: {final}"
+    assert all(str(h) != "Ipump+" for h in run.result.signatures)
 
 
 @pytest.mark.slow

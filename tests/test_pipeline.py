@@ -90,6 +90,23 @@ def test_extra_sensor_columns_are_ignored(paper_model):
 # --------------------------------------------------------------------------- large leak
 
 
+def test_jump_test_runs_only_where_the_model_allows_a_discontinuity(paper_model):
+    # by hand from the bond graph: T1 and T2 are thermal capacitances (states),
+    # reached from any parameter only through integrating edges, so no fault can
+    # move them at order 0; P1 and P2 sit on the hydraulic junctions where a leak
+    # or a resistance change acts algebraically (the paper's '?' on both pressures)
+    assert pipeline.model_jump_signals(paper_model) == ("P1", "P2")
+    assert pipeline.model_jump_signals(tl.cooling_model(faults="all")) == ("P1", "P2")
+    rec = tl.testbed.simulate("nominal", duration=10.0)
+    cfg = pipeline.monitor_config_for(rec, paper_model)
+    assert cfg.jump_signals == ("P1", "P2")
+    # a user's choice is kept
+    mine = tl.MonitorConfig(jump_signals=("P2",))
+    assert pipeline.monitor_config_for(rec, paper_model, mine).jump_signals == ("P2",)
+    with pytest.raises(TypeError, match="model"):
+        pipeline.model_jump_signals("cooling")
+
+
 def test_large_leak_symbols_follow_fig5b(large):
     tr = large.trace
     # the gate valve starts opening at 10.0 s; the first sample that can show it is 10.02 s
@@ -110,8 +127,9 @@ def test_large_leak_diagnoses_to_rleak_and_irad_out(large):
     # refinement ends when both pressures are suspended: the valve closes at 12 s
     # (end of step 1) while the pressures still fall, they stop falling, and the
     # slope returns to '0' (a compensatory response) at step 2, as in the paper;
-    # the '0' needs 25 consecutive in-band values of a 25-tap derivative, i.e.
-    # 49 samples (~1 s) after the closing transient, so it cannot come earlier
+    # the '0' needs zero_slope_count (12) consecutive in-band values of a 25-tap
+    # derivative, i.e. 36 samples (~0.7 s) after the closing transient, so it
+    # cannot come at step 1
     assert set(res.suspended) >= {"P1", "P2"}
     assert res.final_step == 2
     assert res.final_step == max(res.suspended["P1"], res.suspended["P2"])
@@ -156,7 +174,7 @@ def test_small_leak_zero_slope_after_the_consecutive_values_rule(small):
     zero = p[p["slope"] == "0"]
     assert len(zero), "the pressure slope never becomes '0'"
     first = int(zero["step"].min())
-    # |slope| < band for 25 consecutive 25-tap derivative values: not before the
+    # |slope| < band for 12 consecutive 25-tap derivative values: not before the
     # derivative has converged (the paper: step 15); never right after detection
     assert 5 <= first <= 40
     row = zero[zero["step"] == first].iloc[0]
@@ -233,8 +251,12 @@ def test_handwritten_trace_through_the_renderings():
 def test_figures_show_the_steps_and_symbols(large):
     import matplotlib
     matplotlib.use("Agg")
-    from transcend_lab.plots.experiments import (plot_isolation_table, plot_symbol_table,
-                                                 plot_transient, symbol_frame)
+    from transcend_lab.plots.experiments import (
+        plot_isolation_table,
+        plot_symbol_table,
+        plot_transient,
+        symbol_frame,
+    )
     fig = plot_transient(large)
     assert [ax.get_ylabel() for ax in fig.axes] == ["T1 [°C]", "T2 [°C]", "P1 [kPa]", "P2 [kPa]"]
     # one dotted line per refinement step, plus the alarm and the fault time

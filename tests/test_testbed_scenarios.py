@@ -12,7 +12,7 @@ import pytest
 from transcend_lab import testbed
 from transcend_lab.recording import read_csv
 from transcend_lab.symbols import Fault
-from transcend_lab.testbed import SCENARIOS, first_deviation_table, simulate
+from transcend_lab.testbed import SCENARIOS, first_deviation_table, plant_trajectory, simulate
 
 ROOT = Path(__file__).resolve().parent.parent
 T_F = 10.0
@@ -190,3 +190,39 @@ def test_shipped_data_regenerate(name, tmp_path):
             assert d.max() < 1e-6, s
         else:
             assert d.max() <= lsb * 1.001 and np.count_nonzero(d) <= 5, s
+
+
+RAMPED = [n for n, s in SCENARIOS.items() if s.ramp >= 1.0]
+
+
+def test_large_resistance_faults_are_ramped_not_slammed():
+    # research note 3.7 / 5.7: a step of a large R is a water hammer; >= 1 s ramps
+    assert set(RAMPED) >= {"radiator_clog", "thermostat_stuck_closed", "thermostat_stuck_open",
+                           "pump_slip", "upper_hose_blocked", "lower_hose_blocked",
+                           "block_scaled"}
+    for name in RAMPED:
+        sc = SCENARIOS[name]
+        tr = plant_trajectory(name, duration=sc.time + sc.ramp + 2.0)
+        k = int(round(sc.time / DT))
+        for s in ("P1", "P2"):
+            y = tr[s].to_numpy()
+            excursion = np.max(np.abs(y[k:] - y[k]))
+            # a step puts the whole change (and the hammer's overshoot) into one 20 ms
+            # sample; spread over >= 50 samples no single one carries a quarter of it
+            step = np.max(np.abs(np.diff(y[k - 1:])))
+            assert step < 0.25 * excursion + 0.02 and step < 2.0, (name, s, step, excursion)
+
+
+def test_thermostat_ramp_moves_the_valve_linearly_and_avoids_the_hammer():
+    slam = plant_trajectory("thermostat_stuck_closed", duration=14.0, ramp=0.0)
+    ramp = plant_trajectory("thermostat_stuck_closed", duration=14.0)
+    k = int(round(T_F / DT))
+    # the step version: P2 +27 kPa within one sample (research note 3.10)
+    assert slam["P2"].iloc[k + 1] - slam["P2"].iloc[k] > 15.0
+    assert np.max(np.abs(np.diff(ramp["P2"].to_numpy()))) < 2.0
+    x = ramp["x"].to_numpy()
+    x0 = x[k - 1]
+    assert 0.2 < x0 < 0.3
+    # linear from the regulated opening to the bleed hole over 1 s
+    assert x[k + 25] == pytest.approx(x0 + (0.03 - x0) * 0.5, abs=2e-3)
+    assert x[k + 50] == pytest.approx(0.03) and x[-1] == pytest.approx(0.03)

@@ -68,14 +68,15 @@ from typing import IO, Any
 import pandas as pd
 
 from .diagnosis.engine import DiagnosisResult, Transcend
+from .diagnosis.signatures import predict_signatures
 from .model.cooling import cooling_model
 from .model.tcg import TemporalCausalGraph
 from .monitor import MonitorConfig, SymbolTrace, signal_to_symbol
 from .recording import Recording, read_csv
 
 __all__ = ["diagnose", "diagnose_recording", "PipelineRun", "load_recording", "format_text",
-           "to_json", "run_diagnose", "monitor_config_for", "run_metrics", "robustness",
-           "PROG"]
+           "to_json", "run_diagnose", "monitor_config_for", "model_jump_signals", "run_metrics",
+           "robustness", "PROG"]
 
 #: Program name used in the command's error lines.
 PROG = "transcend-lab"
@@ -131,6 +132,39 @@ def _source(rec: Recording) -> str:
     return str(rec.meta.get("origin") or rec.meta.get("path") or "recording")
 
 
+def model_jump_signals(model: TemporalCausalGraph) -> tuple[str, ...]:
+    """Measurements at which some fault of ``model`` predicts an abrupt (order-0) change.
+
+    The paper (Sec. V): "abrupt change detection should only be applied to
+    those signals where discontinuous changes can occur in the model".  A
+    measurement qualifies when the order-0 symbol of at least one fault's
+    signature is a deviation or ``'?'``
+    (:attr:`~transcend_lab.symbols.Signature.jump`, forward propagation on the
+    temporal causal graph, :func:`~transcend_lab.diagnosis.signatures.predict_signatures`).
+
+    Returns
+    -------
+    tuple of str
+        In the model's measurement order.
+
+    Examples
+    --------
+    >>> import transcend_lab as tl
+    >>> model_jump_signals(tl.cooling_model())
+    ('P1', 'P2')
+    """
+    if not isinstance(model, TemporalCausalGraph):
+        raise TypeError(f"model: expected a TemporalCausalGraph, got {type(model).__name__}")
+    meas = list(model.measurements)
+    jumps: set[str] = set()
+    for fault in model.faults():
+        sig = predict_signatures(model, fault, order=1, measurements=meas)
+        jumps.update(m for m, sg in sig.items() if sg.jump)
+        if len(jumps) == len(meas):
+            break
+    return tuple(m for m in meas if m in jumps)
+
+
 def monitor_config_for(recording: Recording, model: TemporalCausalGraph,
                        config: MonitorConfig | None = None,
                        source: str | None = None) -> MonitorConfig:
@@ -138,7 +172,11 @@ def monitor_config_for(recording: Recording, model: TemporalCausalGraph,
 
     ``config.signals`` None (the default) becomes the model's measurements in
     the recording's column order; every measurement of the model must be a
-    column of the recording.
+    column of the recording.  ``config.jump_signals`` None (the default)
+    becomes :func:`model_jump_signals` of the model (the '?' test runs only
+    where a modelled fault can change a measurement abruptly; P1 and P2 for
+    the cooling model); a tuple set by the user is kept as given (pass every
+    signal to test them all).
 
     Raises
     ------
@@ -151,8 +189,9 @@ def monitor_config_for(recording: Recording, model: TemporalCausalGraph,
     --------
     >>> import transcend_lab as tl
     >>> rec = tl.testbed.simulate('nominal', duration=5.0)
-    >>> monitor_config_for(rec, tl.cooling_model()).signals
-    ('T1', 'T2', 'P1', 'P2')
+    >>> cfg = monitor_config_for(rec, tl.cooling_model())
+    >>> cfg.signals, cfg.jump_signals
+    (('T1', 'T2', 'P1', 'P2'), ('P1', 'P2'))
     """
     cfg = config if config is not None else MonitorConfig()
     if not isinstance(cfg, MonitorConfig):
@@ -165,6 +204,9 @@ def monitor_config_for(recording: Recording, model: TemporalCausalGraph,
                          f"{recording.signals}")
     if cfg.signals is None:
         cfg = replace(cfg, signals=tuple(s for s in recording.signals if s in meas))
+    if cfg.jump_signals is None:
+        js = set(model_jump_signals(model))
+        cfg = replace(cfg, jump_signals=tuple(s for s in cfg.signals if s in js))
     return cfg
 
 

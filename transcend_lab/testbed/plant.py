@@ -178,7 +178,9 @@ class FaultEvent:
         Start of the change [s].
     ramp : float
         Duration of the linear change [s]; 0 = step.  Inertia changes are
-        always steps that conserve momentum.
+        always steps that conserve momentum.  A ramped ``x_stuck`` moves the
+        thermostat valve linearly from the opening it had at ``time`` (the
+        regulated one) to ``value``.
     """
 
     field: str
@@ -367,7 +369,8 @@ def steady_state(p: PlantParams | None = None, inventory: float = 0.0) -> Steady
     return SteadyState(state=y, outputs=o)
 
 
-_RAMPABLE = {"a_leak", "a_leak_rad", "k_rad", "k_hlo", "k_block", "s_pump", "s_fan", "k_uh"}
+_RAMPABLE = {"a_leak", "a_leak_rad", "k_rad", "k_hlo", "k_block", "s_pump", "s_fan", "k_uh",
+             "x_stuck"}
 _INERTIA = {"I_e": 0, "I_ro": 1}
 
 
@@ -458,7 +461,10 @@ def simulate_plant(p: PlantParams, events: tuple[FaultEvent, ...], duration: flo
         kind, e = actions[i]
         if kind == "start":
             if e.ramp > 0:
-                ramp_spec = (e.field, getattr(params, e.field), e.value, e.time, e.time + e.ramp)
+                v0 = getattr(params, e.field)
+                if e.field == "x_stuck" and v0 != v0:  # regulating: jam from the current x
+                    v0 = _algebraic(y, params, {"k_uh": params.k_uh, "x_stuck": v0})["x"]
+                ramp_spec = (e.field, v0, e.value, e.time, e.time + e.ramp)
             else:
                 old = getattr(params, e.field)
                 params = replace(params, **{e.field: e.value})
@@ -496,8 +502,15 @@ def _outputs_piecewise(out: np.ndarray, p: PlantParams, evs: list[FaultEvent],
                 P1 = (res["P_top"] * 1e3 - p.p_atm) + kuh * Q * np.abs(Q)
                 res["P1"] = (P1 - p.rho * G * p.z_P1 + p.p_atm) / 1e3
                 continue
+            x_before = np.asarray(res["x"], float).copy()
             o2 = outputs(out[m].T, params)
             for k in res:
                 res[k] = np.asarray(res[k], float).copy()
                 res[k][m] = o2[k]
+            if e.field == "x_stuck" and e.ramp > 0:
+                # the valve moves linearly from the opening it had at the fault time
+                i0 = int(np.flatnonzero(m)[0])
+                x0 = x_before[i0] if p.x_stuck != p.x_stuck else p.x_stuck
+                frac = np.clip((tgrid[m] - e.time) / e.ramp, 0, 1)
+                res["x"][m] = x0 + (e.value - x0) * frac
     return res

@@ -5,37 +5,59 @@ are snake-case descriptions of the physical fault (e.g. ``'radiator_clog'``),
 and each record's ``fault`` is the DESIGN.md section 7 fault string
 (``'Rrad+'``).  :func:`scenario_for_fault` goes the other way.
 
-==========================  ============  ======================================  ========
-scenario                    fault         size (meaning)                          duration
-==========================  ============  ======================================  ========
-nominal                     --            --                                      120 s
-large_leak                  Rleak-        8 mm gate valve, 0.1 s ramp, open 2 s   60 s
-small_leak                  Rleak-        1.5 mm ball valve, 0.5 s ramp, left open 60 s
-radiator_leak               Rleak_rad-    3 mm hole in the top tank               60 s
-radiator_clog               Rrad+         k_rad x 4                               60 s
-thermostat_stuck_closed     Rthermo+      opening x -> 0.03 (bleed hole)          120 s
-thermostat_stuck_open       Rthermo-      opening x -> 1                          120 s
-pump_slip                   Hpump-        pump speed ratio -> 0.5                 120 s
-upper_hose_blocked          Rhose_up+     k_uh x 20                               60 s
-lower_hose_blocked          Rhose_lo+     k_hlo x 30                              60 s
-block_scaled                Rblock+       k_block x 10                            60 s
-fan_failure                 Grad-         fan speed ratio -> 0 (natural draught)  120 s
-radiator_outflow_inertia    Irad_out+     I_ro x 3, momentum conserved            60 s
-pump_inertia                Ipump+        I_e x 3, momentum conserved             60 s
-==========================  ============  ======================================  ========
+==========================  ============  ====================================  ========  ========
+scenario                    fault         size (meaning)                        ramp      duration
+==========================  ============  ====================================  ========  ========
+nominal                     --            --                                    --        120 s
+large_leak                  Rleak-        8 mm gate valve, open 2 s             0.1 s     60 s
+small_leak                  Rleak-        1.5 mm ball valve, left open          0.5 s     60 s
+radiator_leak               Rleak_rad-    3 mm hole in the top tank             step      60 s
+radiator_clog               Rrad+         k_rad x 4                             10 s      60 s
+thermostat_stuck_closed     Rthermo+      opening x -> 0.03 (bleed hole)        1 s       120 s
+thermostat_stuck_open       Rthermo-      opening x -> 1                        1 s       120 s
+pump_slip                   Hpump-        pump speed ratio -> 0.5               1 s       120 s
+upper_hose_blocked          Rhose_up+     k_uh x 20                             1 s       60 s
+lower_hose_blocked          Rhose_lo+     k_hlo x 30                            1 s       60 s
+block_scaled                Rblock+       k_block x 10                          10 s      60 s
+fan_failure                 Grad-         fan speed -> 0 (natural draught)      3 s       120 s
+radiator_outflow_inertia    Irad_out+     I_ro x 3, momentum conserved          step      60 s
+pump_inertia                Ipump+        I_e x 3, momentum conserved           step      60 s
+==========================  ============  ====================================  ========  ========
 
 Every fault is injected at 10 s after the plant has been started in its
 steady state; the nominal window is [0, 8] s (the fault-free runs: the first
-20 % of the run, [0, 24] s for the 120 s nominal scenario).  Parameter faults are steps
-(the research note's section 3.10 transients), the two leaks open on the
-valve ramps of the paper's experiments (Sec. IV).  The gate valve closes 2 s
-after it opened, while the coolant is still draining (P2 falling ~15 kPa/s):
-the paper's "monitoring is suspended earlier because of the dynamics that
-result from closing the valve" (refinement complete at step 2).  Closed after
-3 s, the drain would already have ended at atmospheric pressure and the
-closing would have no visible effect.  The noise-free plant
+20 % of the run, [0, 24] s for the 120 s nominal scenario).  The noise-free plant
 trajectory is cached per (scenario, overrides), so runs with different seeds
 only redraw the sensor noise.
+
+Fault timing (column ``ramp``: the parameter changes linearly over that time;
+override with ``ramp=``):
+
+* The two leaks open on the valve ramps of the paper's experiments (Sec. IV):
+  the gate valve in 0.1 s, the ball valve in 0.5 s.  The gate valve closes
+  2 s after it opened, while the coolant is still draining (P2 falling
+  ~15 kPa/s): the paper's "monitoring is suspended earlier because of the
+  dynamics that result from closing the valve" (refinement complete at
+  step 2).  Closed after 3 s, the drain would already have ended at
+  atmospheric pressure and the closing would have no visible effect.
+* Abrupt large resistance and source changes are ramped, because a step of
+  them is not physical and excites the loop's lightly damped 14.6 Hz water
+  hammer: a step of the thermostat from x = 0.26 to 0.03 moves P2 by
+  +27 kPa within one 20 ms sample, which a feature extractor must call a
+  discontinuity although the temporal causal graph predicts a slope
+  (research note cooling_model.md 3.7, 5.7).  A thermostat that jams
+  (spring-closed or wedged open), a hose that kinks or collapses and a
+  slipping pump belt change over about a second: 1 s.  The clogs (radiator
+  core, scaled block passages) build up over minutes in service; the testbed
+  emulates them with a throttle valve closed by hand over 10 s.  A 1-2 s
+  clog still reads as a jump on the monitor's 6 s discontinuity look-ahead
+  (``MonitorConfig.jump_post``; '?' on P2 in 3 of 3 seeds at 1 s and 2 s).
+  The radiator fan spins down over 3 s.  A ramped thermostat fault moves the
+  valve linearly from the opening it had at the fault time.
+* The 3 mm top-tank hole is a rupture (a step of a small area; no water
+  hammer: -0.2 kPa in the first sample).  Inertia faults are steps that
+  conserve momentum (note 3.7): a change of inertance has no physical valve
+  to ramp.
 
 Examples
 --------
@@ -122,21 +144,22 @@ SCENARIOS: dict[str, Scenario] = {s.name: s for s in (
     _sc("radiator_leak", "Rleak_rad-", 3.0, "leak diameter [mm]", 60.0,
         "radiator top-tank leak, 3 mm hole"),
     _sc("radiator_clog", "Rrad+", 4.0, "factor on k_rad", 60.0,
-        "radiator core clogged internally, flow resistance x 4"),
+        "radiator core clogged internally, flow resistance x 4 over 10 s", ramp=10.0),
     _sc("thermostat_stuck_closed", "Rthermo+", 0.03, "stuck opening x", 120.0,
-        "thermostat stuck closed (bleed hole only, x = 0.03)"),
+        "thermostat stuck closed (bleed hole only, x = 0.03), valve closing in 1 s",
+        ramp=1.0),
     _sc("thermostat_stuck_open", "Rthermo-", 1.0, "stuck opening x", 120.0,
-        "thermostat stuck fully open (x = 1)"),
+        "thermostat stuck fully open (x = 1), valve opening in 1 s", ramp=1.0),
     _sc("pump_slip", "Hpump-", 0.5, "pump speed ratio", 120.0,
-        "water-pump belt slip: pump at 50 % speed, fan unaffected"),
+        "water-pump belt slip: pump at 50 % speed within 1 s, fan unaffected", ramp=1.0),
     _sc("upper_hose_blocked", "Rhose_up+", 20.0, "factor on k_uh", 60.0,
-        "upper hose kinked or blocked, resistance x 20"),
+        "upper hose kinked or blocked, resistance x 20 within 1 s", ramp=1.0),
     _sc("lower_hose_blocked", "Rhose_lo+", 30.0, "factor on k_hlo", 60.0,
-        "lower hose collapsed, resistance x 30"),
+        "lower hose collapsed, resistance x 30 within 1 s", ramp=1.0),
     _sc("block_scaled", "Rblock+", 10.0, "factor on k_block", 60.0,
-        "block passages blocked by scale, resistance x 10"),
+        "block passages blocked by scale, resistance x 10 over 10 s", ramp=10.0),
     _sc("fan_failure", "Grad-", 0.0, "fan speed ratio", 120.0,
-        "radiator fan stopped (natural draught only)"),
+        "radiator fan stopped (natural draught only), spinning down in 3 s", ramp=3.0),
     _sc("radiator_outflow_inertia", "Irad_out+", 3.0, "factor on I_ro", 60.0,
         "radiator outflow inertia x 3 (momentum conserved)"),
     _sc("pump_inertia", "Ipump+", 3.0, "factor on I_e", 60.0,
@@ -187,7 +210,7 @@ def _events(sc: Scenario, p: PlantParams, size: float, t_f: float, ramp: float,
             raise ValueError(f"fault_size: {sc.fault} needs a stuck opening "
                              f"{'below' if up else 'above'} the nominal x = {x0:.3f} "
                              f"within [{p.x_min}, 1], got {size}")
-        return (FaultEvent(fld, size, t_f, 0.0),)
+        return (FaultEvent(fld, size, t_f, ramp),)
     if size >= getattr(p, fld):
         raise ValueError(f"fault_size: {sc.fault} needs {fld} below its nominal "
                          f"{getattr(p, fld)}, got {size}")
