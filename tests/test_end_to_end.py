@@ -8,8 +8,8 @@
 
 The plant trajectory is cached per scenario, so each extra seed only redraws
 the sensor noise (about 0.1-0.2 s per run).  Scenarios whose true fault the
-current monitor/model/engine combination refutes are marked ``xfail`` (strict)
-with the step, signal and rule responsible; see the notes at the marks.  The
+current monitor/model/engine combination refutes would be marked ``xfail``
+(strict) with the step, signal and rule responsible (none are today).  The
 pump-inertia scenario asserts its documented limitation instead (Ipump is a
 fast element beyond the measurement bandwidth, so Ipump+ is never a candidate).
 """
@@ -73,15 +73,10 @@ def test_small_leak_20_seeds(models):
 
 
 # Scenarios whose true fault the current monitor/model/engine combination refutes at
-# seed 0 (re-measured 2026-12-14 after the monitor's jump_signals / zero_slope_count 12,
-# the model's negligible couplings and lags, and the testbed's 1-10 s fault ramps);
-# the requested fixes are in the issue-5 report.
-_XFAIL = {
-    "pump_slip": "step 69, P2: one noise slope '+' (1.34 kPa/s against the 1.26 kPa/s "
-                 "band) refutes Hpump- (predicted '-' at order 1); the P2 slope had "
-                 "been '0' since step 1 (recovery -0.02 kPa/s, inside the band), so P2 "
-                 "was never suspended and stays exposed to 3-sigma slope noise",
-}
+# seed 0, each with the step, signal and rule responsible.  Empty since the
+# symmetric slope rule of the monitor (2026-12-14); a strict xfail goes here when
+# a change breaks a scenario on purpose and the reason is understood.
+_XFAIL: dict[str, str] = {}
 
 # Faults outside the model by design: the pump inertia's time constant
 # I_e / R_E = 12.6 ms is below the 20 ms sample time, so the diagnosis model

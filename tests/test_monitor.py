@@ -293,6 +293,37 @@ def test_zero_slope_needs_consecutive_values_in_band(zc):
     assert t_zero == pytest.approx(36.0 if zc == 12 else 37.0)
 
 
+@pytest.mark.parametrize("height, shift, expected", [(0.02, 0, "0"), (0.03, -7, "+")])
+def test_a_sign_needs_consecutive_values_outside_the_band(height, shift, expected):
+    """Step of 1.0 at 30 s, flat, then a small extra step of ``height`` near 40 s, no noise.
+
+    Brute force (np.polyfit over the 25 samples ending at each sample): the small
+    step drives the least-squares slope to ``height * 78 / 1300 / DT`` at its peak
+    (0.06 /s for 0.02, 0.09 /s for 0.03) and outside the 0.05 /s band for 10
+    samples (0.02) or 16 samples (0.03, shifted so the run ends at the 40 s step
+    end).  The slope at the 40 s step end is outside the band in both cases, so a
+    one-value rule would say '+' in both; the symmetric rule (12 consecutive values
+    on one side) keeps '0' for the 10-sample excursion and says '+' for the 16-sample
+    one.
+    """
+    n, kb = 2500, 1988 + shift
+    idx = np.arange(n)
+    x = np.where(idx >= 1500, 1.0, 0.0) + np.where(idx >= kb, height, 0.0)
+    ls = np.full(n, np.nan)
+    for k in range(kb - 30, kb + 40):
+        ls[k] = np.polyfit(idx[k - 24:k + 1] * DT, x[k - 24:k + 1], 1)[0]
+    out = np.flatnonzero(ls >= 0.05)
+    assert ls[2000] >= 0.05  # the step-end value alone is outside the band
+    assert out.size == (10 if height == 0.02 else 16) and out[-1] - out[0] + 1 == out.size
+    assert (out[-1] >= 2000 + 4) if expected == "0" else (out[-1] == 2000)
+    frame = pd.DataFrame({"time": np.round(idx * DT, 10), "A": x})
+    trace = signal_to_symbol(_rec(frame), MonitorConfig(sigma={"A": 0.01}))
+    a = _rows(trace, "A").set_index("time")
+    assert a.loc[39.0, "slope"] == "0"
+    assert a.loc[40.0, "slope"] == expected
+    assert a.loc[40.0, "slope_value"] == pytest.approx(ls[2000], rel=1e-6)
+
+
 def test_per_signal_slope_threshold_override():
     f = lambda t: np.where(t >= 30.0, 0.2 * (t - 30.0), 0.0)  # noqa: E731
     frame = _frame(40.0, {"A": f, "B": f}, seed=4)

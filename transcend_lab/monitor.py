@@ -30,8 +30,9 @@ matches against fault signatures.  Per signal:
    derivative (length 25, Barford et al.), ``'0'`` when ``n`` consecutive
    derivative values lie inside the band (the paper's consecutive-values
    heuristic, Sec. IV; the band is 0.05 units/s or 3 slope-noise standard
-   deviations, whichever is wider), the sign when the slope at the step end
-   is outside the band, else the previous slope symbol;
+   deviations, whichever is wider), ``'+'`` / ``'-'`` when the same ``n``
+   consecutive values all lie above / below the band, else the previous
+   slope symbol (the rule is symmetric: one noisy value cannot flip it);
 7. **suspension** of the signal by the shared rule
    :func:`transcend_lab.responses.suspension_event` (compensatory, reverse,
    inverse); once suspended a signal stays suspended.
@@ -181,19 +182,25 @@ class MonitorConfig:
     zero_slope_count : int, default 12
         The consecutive-values heuristic: a ``'0'`` slope needs this many
         consecutive derivative samples, ending at the step end, inside the band
-        (Sec. IV).  The paper gives no number; 12 (0.24 s at 50 Hz, about half
-        the derivative filter) is set from the cooling testbed, 20 seeds each
-        (end-to-end pipeline): the large leak ends refinement at step 2 (the
-        paper's Fig. 5) in 19/20 seeds (10/20 with 25); the small leak's
+        (Sec. IV), and, symmetrically, a ``'+'`` (``'-'``) needs this many
+        consecutive samples above (below) the band; otherwise the previous
+        symbol is kept.  The paper gives no number; 12 (0.24 s at 50 Hz, about
+        half the derivative filter) is set from the cooling testbed, 20 seeds
+        each (end-to-end pipeline): the large leak ends refinement at step 2
+        (the paper's Fig. 5) in 19/20 seeds (10/20 with 25); the small leak's
         first ``'0'`` slope comes at median step 16.5 (the paper: step 15);
         the true fault stays among the candidates in 20/20 with either value.
+        False-symbol rate on nominal testbed data (10 seeds x 600 s, 4
+        signals, 19,200 step ends after the nominal window, default band):
+        0 step ends with 12 consecutive values on one side outside the band,
+        against 52 (0.27 %, 0.25-0.29 % per signal) where the step-end value
+        alone is outside, which a one-value rule turns into a false ``'+'``
+        or ``'-'`` (~40 % chance per 100-step run on two pressures).
     slope_z : float, default 3.0
         Noise floor of the band: the band used is
         ``max(slope_threshold, slope_z * s)``, ``s`` the std of the derivative
         estimate on the nominal window (1.39 sigma / s for length 25 at 50 Hz,
-        signal.md a.5).  A slope outside the band gives its sign, ``'0'`` needs
-        ``zero_slope_count`` consecutive values inside; otherwise the previous
-        slope symbol is kept.  0 gives the paper's rule with the fixed band.
+        signal.md a.5).  0 gives the paper's fixed band.
     magnitude_z : float, default 4.0
         After the alarm the magnitude flips sign only when the mean residual of
         a whole step is beyond ``magnitude_z`` standard errors on the other side.
@@ -643,7 +650,9 @@ def monitor_signal(
     cur_slope: Sym | None = None
     features: list[Feature] = []
     first_row = None
-    inside = np.abs(d) < band  # NaN -> False
+    inside = np.abs(d) < band  # NaN -> False (in none of the three)
+    above = d >= band
+    below = d <= -band
     zc = cfg.zero_slope_count
     for i, (m, k) in enumerate(zip(ticks, k_end, strict=True)):
         jumped = False
@@ -668,10 +677,14 @@ def monitor_signal(
                 cur_mag = Sym.PLUS
             elif z <= -cfg.magnitude_z:
                 cur_mag = Sym.MINUS
-            if k + 1 >= zc and np.all(inside[k - zc + 1: k + 1]):
-                cur_slope = Sym.ZERO
-            elif np.isfinite(d[k]) and abs(d[k]) >= band:
-                cur_slope = Sym.PLUS if d[k] > 0 else Sym.MINUS
+            if k + 1 >= zc:
+                w = slice(k - zc + 1, k + 1)
+                if np.all(inside[w]):
+                    cur_slope = Sym.ZERO
+                elif np.all(above[w]):
+                    cur_slope = Sym.PLUS
+                elif np.all(below[w]):
+                    cur_slope = Sym.MINUS
         mags.append(cur_mag.value)
         slopes.append(None if cur_slope is None else cur_slope.value)
         jumps.append(bool(jumped))
