@@ -99,7 +99,7 @@ def test_reproduce_all_ok_exits_0(monkeypatch, tmp_path, capsys):
 def test_every_subcommand_is_one_function_pair():
     parser = cli.build_parser()
     sub = next(a for a in parser._actions if a.dest == "command")
-    assert {"reproduce", "simulate"} <= set(sub.choices)
+    assert {"reproduce", "simulate", "diagnose"} <= set(sub.choices)
     for name, p in sub.choices.items():
         assert p.get_default("handler").__name__ == f"cmd_{name}"
 
@@ -118,3 +118,54 @@ def test_simulate_real_nominal(tmp_path):
     header = out.read_text().splitlines()[0].split(",")
     assert header[:5] == ["time", "T1", "T2", "P1", "P2"]
     assert json.loads(out.with_suffix(".json").read_text())["sample_time"] == 0.02
+
+
+# --------------------------------------------------------------------------- diagnose
+def test_diagnose_passes_path_and_flag_and_keeps_stdout_pure(monkeypatch, capsys, tmp_path):
+    """Stray prints during the run go to stderr; stdout is what run_diagnose writes."""
+    from transcend_lab import pipeline
+
+    seen = []
+
+    def fake_run(path, as_json=False, *, stdout=None, stderr=None):
+        seen.append((path, as_json))
+        print("stray chatter")  # e.g. a library that prints
+        stdout.write('{"detected_at": null, "steps": [], "candidates": []}\n')
+        return 0
+
+    monkeypatch.setattr(pipeline, "run_diagnose", fake_run)
+    rec = tmp_path / "r.csv"
+    assert cli.main(["diagnose", str(rec), "--json"]) == 0
+    out, err = capsys.readouterr()
+    assert seen == [(rec, True)]
+    assert json.loads(out) == {"detected_at": None, "steps": [], "candidates": []}
+    assert out.count("\n") == 1 and "stray chatter" in err
+    assert cli.main(["diagnose", str(rec)]) == 0 and seen[-1] == (rec, False)
+
+
+def test_diagnose_exit_status_is_run_diagnose_status(monkeypatch, capsys):
+    from transcend_lab import pipeline
+
+    monkeypatch.setattr(pipeline, "run_diagnose", lambda path, as_json=False, **kw: 2)
+    assert cli.main(["diagnose", "x.csv"]) == 2
+    assert cli.main(["diagnose"]) == 2  # missing PATH: argparse, one line
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "PATH.csv" in err
+
+
+@pytest.mark.skipif(not (Path(__file__).parents[1] / "data" / "large_leak.csv").exists(),
+                    reason="data/large_leak.csv not generated")
+def test_console_script_diagnose_json_on_large_leak():
+    """The installed script: one JSON object on stdout, the leak among the candidates."""
+    data = Path(__file__).parents[1] / "data" / "large_leak.csv"
+    exe = Path(sys.executable).with_name("transcend-lab")
+    cmd = [str(exe)] if exe.exists() else [sys.executable, "-m", "transcend_lab.cli"]
+    proc = subprocess.run(cmd + ["diagnose", str(data), "--json"], capture_output=True,
+                          text=True, timeout=120)
+    assert proc.returncode == 0, proc.stderr
+    obj = json.loads(proc.stdout)
+    assert set(obj) == {"detected_at", "steps", "candidates"}
+    # DESIGN.md section 5 sidecar: the leak starts at 10 s; the first alarm follows it
+    assert 10.0 <= obj["detected_at"] <= 11.0
+    assert "Rleak-" in obj["candidates"]
+    assert [s["step"] for s in obj["steps"]] == list(range(len(obj["steps"])))

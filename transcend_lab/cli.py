@@ -7,10 +7,14 @@ Subcommands
     (:func:`transcend_lab.reports.run_notebooks`); exit 1 listing any failure.
 ``simulate SCENARIO -o PATH.csv [--seed N]``
     Write a simulated recording (``PATH.csv`` and its ``PATH.json`` sidecar).
+``diagnose PATH.csv [--json]``
+    Run the whole pipeline on a recording (:func:`transcend_lab.pipeline.run_diagnose`):
+    the symbol table per step and the candidate set after each step, or with
+    ``--json`` exactly one JSON object on stdout (everything else on stderr).
 
 Each subcommand is one ``add_<name>(subparsers)`` function that declares its
 arguments and sets ``handler`` to a ``cmd_<name>(args) -> int`` function; to add
-one (for instance ``diagnose``), write the pair and append ``add_<name>`` to
+one, write the pair and append ``add_<name>`` to
 :data:`SUBCOMMANDS`.  Mistakes in the user's input (an unknown notebook or
 scenario, a bad path) exit with status 2 and one line on stderr, no traceback:
 handlers raise :class:`UsageError` (or ``ValueError``/``OSError`` from the
@@ -25,12 +29,14 @@ Examples
 from __future__ import annotations
 
 import argparse
+import contextlib
 import sys
 from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import NoReturn
 
-__all__ = ["main", "build_parser", "UsageError", "SUBCOMMANDS", "cmd_reproduce", "cmd_simulate"]
+__all__ = ["main", "build_parser", "UsageError", "SUBCOMMANDS", "cmd_reproduce", "cmd_simulate",
+           "cmd_diagnose"]
 
 PROG = "transcend-lab"
 
@@ -117,9 +123,36 @@ def cmd_simulate(args: argparse.Namespace) -> int:
     return 0
 
 
+# --------------------------------------------------------------------------- diagnose
+def add_diagnose(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser("diagnose", help="diagnose a recording (CSV + JSON sidecar)",
+                       description="Run the whole TRANSCEND pipeline on PATH.csv (and its "
+                       "PATH.json sidecar, DESIGN.md section 5): the symbol table per "
+                       "diagnosis step and the candidate set after each step.")
+    p.add_argument("path", type=Path, metavar="PATH.csv", help="the recording to diagnose")
+    p.add_argument("--json", action="store_true", dest="as_json",
+                   help="print exactly one JSON object on stdout (anything else on stderr)")
+    p.set_defaults(handler=cmd_diagnose)
+
+
+def cmd_diagnose(args: argparse.Namespace) -> int:
+    """``pipeline.run_diagnose``; 0 on success, 2 (one line on stderr) for a bad file.
+
+    The real stdout is handed to ``run_diagnose`` and everything else that
+    would be printed while it runs is sent to stderr, so that with ``--json``
+    stdout holds exactly one JSON object.
+    """
+    from .pipeline import run_diagnose
+
+    out, err = sys.stdout, sys.stderr
+    with contextlib.redirect_stdout(err):
+        return run_diagnose(args.path, args.as_json, stdout=out, stderr=err)
+
+
 # --------------------------------------------------------------------------- main
 #: One entry per subcommand, in help order.
-SUBCOMMANDS: list[Callable[[argparse._SubParsersAction], None]] = [add_reproduce, add_simulate]
+SUBCOMMANDS: list[Callable[[argparse._SubParsersAction], None]] = [add_reproduce, add_simulate,
+                                                                    add_diagnose]
 
 
 def build_parser() -> argparse.ArgumentParser:
