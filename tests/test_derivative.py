@@ -98,7 +98,10 @@ def test_recursive_equals_fir(seed, length, offset, anchor):
     a = estimate_derivative(x, 0.02, length)
     b = estimate_derivative(x, 0.02, length, method="recursive", anchor=anchor)
     assert np.all(np.isnan(a[: length - 1])) and np.all(np.isnan(b[: length - 1]))
-    np.testing.assert_allclose(b[length - 1:], a[length - 1:], rtol=0, atol=1e-9)
+    # 1e-9 relative to the size of the estimates: the running sums carry the
+    # rounding of |x| / dt, so an absolute bound fails on large offsets or short windows
+    scale = max(1.0, float(np.nanmax(np.abs(a))))
+    np.testing.assert_allclose(b[length - 1:], a[length - 1:], rtol=0, atol=1e-9 * scale)
 
 
 def test_recursive_long_signal_no_drift():
