@@ -74,8 +74,9 @@ def test_reproduce_unknown_notebook_exits_2(capsys):
 def test_reproduce_lists_failures_and_exits_1(monkeypatch, tmp_path, capsys):
     seen = {}
 
-    def fake_run(names, smoke, reports_dir, seed, log):
+    def fake_run(names, smoke, reports_dir, seed, log, timeout):
         seen.update(names=names, smoke=smoke, reports_dir=reports_dir, seed=seed)
+        assert timeout == cli.REPRODUCE_CELL_TIMEOUT  # a lost kernel message cannot hang it
         log("running ...")
         return [NotebookResult("01_a", True, 1.0, tmp_path / "01_a"),
                 NotebookResult("02_b", False, 2.0, tmp_path / "02_b", error="cell 3: KeyError")]

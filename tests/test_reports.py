@@ -264,3 +264,20 @@ def test_unknown_name_raises_before_running(tmp_path):
         reports.run_notebooks(["zz"], reports_dir=tmp_path / "r", notebooks_dir=tmp_path)
     with pytest.raises(ValueError, match="several"):
         reports._resolve_names(["02"], tmp_path)
+
+
+def test_code_errors_are_not_retried_but_kernel_timeouts_are(ran, tmp_path):
+    import json
+
+    results, out = ran
+    # the failing notebook's own ValueError: run once
+    assert json.loads((out / "b_bad" / "run.json").read_text())["attempts"] == 1
+    # a cell that outlives the timeout is a kernel failure: one more run, then reported
+    nb = _notebook(["import time\ntime.sleep(30)"], PARAMS)
+    path = tmp_path / "slow.ipynb"
+    nbformat.write(nb, path)
+    res = reports.run_notebook(path, tmp_path / "slow", smoke=True, timeout=1, retries=1)
+    assert not res.ok and "Timeout" in res.error
+    assert json.loads((tmp_path / "slow" / "run.json").read_text())["attempts"] == 2
+    with pytest.raises(ValueError, match="retries"):
+        reports.run_notebook(path, tmp_path / "x", retries=-1)

@@ -71,6 +71,11 @@ def add_reproduce(sub: argparse._SubParsersAction) -> None:
     p.set_defaults(handler=cmd_reproduce)
 
 
+#: Per-cell timeout (s) for ``reproduce``: the slowest full-mode cell takes well under a
+#: minute, so a cell past this lost its kernel message and the notebook is run again.
+REPRODUCE_CELL_TIMEOUT = 600.0
+
+
 def cmd_reproduce(args: argparse.Namespace) -> int:
     """Run the notebooks; 0 when all succeed, 1 (listing them) when any fails."""
     from . import reports
@@ -78,7 +83,8 @@ def cmd_reproduce(args: argparse.Namespace) -> int:
 
     reports_dir = args.reports_dir or REPORTS_DIR
     results = reports.run_notebooks(args.names or None, smoke=args.smoke,
-                                    reports_dir=reports_dir, seed=args.seed, log=_err)
+                                    reports_dir=reports_dir, seed=args.seed, log=_err,
+                                    timeout=REPRODUCE_CELL_TIMEOUT)
     index = Path(reports_dir) / "index.html"
     failed = [r for r in results if not r.ok]
     print(f"{len(results) - len(failed)} of {len(results)} notebooks ok; see {index}")

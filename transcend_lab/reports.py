@@ -513,7 +513,7 @@ def _error_line(exc: BaseException) -> str:
 
 def run_notebook(path: str | os.PathLike[str], folder: str | os.PathLike[str], *,
                  seed: int = 0, smoke: bool = False, timeout: float | None = None,
-                 ) -> NotebookResult:
+                 retries: int = 1) -> NotebookResult:
     """Execute one notebook with papermill into ``folder`` and convert it to HTML.
 
     The notebook gets the parameters ``seed``, ``smoke`` and ``report_dir``
@@ -534,6 +534,13 @@ def run_notebook(path: str | os.PathLike[str], folder: str | os.PathLike[str], *
         Passed to the notebook's ``smoke`` parameter (small sizes, < 60 s).
     timeout : float or None
         Per-cell execution timeout in seconds (None: no limit).
+    retries : int
+        How often to run the notebook again after a *kernel* failure: a cell
+        timeout or a dead kernel.  The Jupyter messaging stack occasionally
+        loses a cell's completion message, so the kernel sits idle while the
+        client waits (papermill #711, jupyter_client #922); a fresh kernel then
+        runs the notebook normally.  Errors raised by the notebook's own code are
+        never retried.  ``run.json`` records the number of attempts.
 
     Returns
     -------
@@ -551,17 +558,26 @@ def run_notebook(path: str | os.PathLike[str], folder: str | os.PathLike[str], *
     folder.mkdir(parents=True, exist_ok=True)
     out_nb = folder / f"{name}.ipynb"
     params = {"seed": int(seed), "smoke": bool(smoke), "report_dir": str(folder)}
+    if isinstance(retries, bool) or not isinstance(retries, int) or retries < 0:
+        raise ValueError(f"retries: expected an int >= 0, got {retries!r}")
     t0 = time.perf_counter()
     error: str | None = None
-    try:
-        with _kernel_environment(), warnings.catch_warnings():
-            warnings.simplefilter("ignore", DeprecationWarning)
-            papermill.execute_notebook(
-                str(path), str(out_nb), parameters=params, kernel_name="python3",
-                cwd=str(PROJ_ROOT), progress_bar=False, log_output=False,
-                execution_timeout=timeout)
-    except Exception as exc:  # noqa: BLE001 - every failure is reported, none stops the run
-        error = _error_line(exc)
+    for attempt in range(1, retries + 2):
+        error = None
+        try:
+            with _kernel_environment(), warnings.catch_warnings():
+                warnings.simplefilter("ignore", DeprecationWarning)
+                papermill.execute_notebook(
+                    str(path), str(out_nb), parameters=params, kernel_name="python3",
+                    cwd=str(PROJ_ROOT), progress_bar=False, log_output=False,
+                    execution_timeout=timeout)
+        except Exception as exc:  # noqa: BLE001 - every failure is reported, none stops the run
+            error = _error_line(exc)
+            if _kernel_failure(exc) and attempt <= retries:
+                _clean_folder(folder, name)
+                folder.mkdir(parents=True, exist_ok=True)
+                continue
+        break
     if out_nb.exists():
         try:
             _write_html(nbformat.read(out_nb, as_version=4), folder / f"{name}.html", name)
@@ -579,8 +595,14 @@ def run_notebook(path: str | os.PathLike[str], folder: str | os.PathLike[str], *
                             smoke=bool(smoke))
     _write_json(folder / "run.json", {"name": name, "ok": result.ok, "error": error,
                                       "seconds": round(seconds, 1), "smoke": bool(smoke),
-                                      "seed": int(seed)})
+                                      "seed": int(seed), "attempts": attempt})
     return result
+
+
+def _kernel_failure(exc: BaseException) -> bool:
+    """True for failures of the kernel or its messaging, not of the notebook's code."""
+    names = {type(e).__name__ for e in (exc, exc.__cause__, exc.__context__) if e is not None}
+    return bool(names & {"CellTimeoutError", "DeadKernelError", "TimeoutError"})
 
 
 def run_notebooks(names: Iterable[str] | None = None, smoke: bool = False,

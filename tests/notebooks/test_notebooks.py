@@ -26,8 +26,10 @@ from transcend_lab.paths import NOTEBOOKS_DIR
 
 REFERENCE_DIR = Path(__file__).resolve().parent / "reference"
 NOTEBOOKS = sorted(NOTEBOOKS_DIR.glob("*.ipynb"))
-#: Per-cell timeout (s): a hung kernel fails the test instead of the CI job.
-CELL_TIMEOUT = 300
+#: Per-cell timeout (s): smoke cells take seconds, so a cell still running after this
+#: is a lost kernel message; ``run_notebook`` then runs the notebook once more on a
+#: fresh kernel, and a second hang fails the test instead of the CI job.
+CELL_TIMEOUT = 120
 
 
 @pytest.mark.notebook
