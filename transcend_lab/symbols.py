@@ -31,16 +31,16 @@ from __future__ import annotations
 import re
 from collections.abc import Iterable
 from dataclasses import dataclass, field
-from enum import Enum
+from enum import StrEnum
 from functools import total_ordering
 
 __all__ = ["Sym", "Fault", "Signature", "Feature", "qualitative_sum"]
 
 
-class Sym(str, Enum):
+class Sym(StrEnum):
     """A qualitative value: ``'+'``, ``'-'``, ``'0'`` or ``'.'`` (unknown).
 
-    ``Sym`` is a ``str`` enum, so ``Sym.PLUS == '+'`` holds and symbols print as
+    ``Sym`` is a ``StrEnum``, so ``Sym.PLUS == '+'`` holds and symbols print as
     their glyph.  Multiplication implements the sign algebra of qualitative
     reasoning: ``+ * - = -``, ``0 * x = 0`` and ``. * (+ or -) = .``; an ``int``
     operand (an edge gain of +1 or -1) acts as its sign.
@@ -59,12 +59,6 @@ class Sym(str, Enum):
     MINUS = "-"
     ZERO = "0"
     UNKNOWN = "."
-
-    def __str__(self) -> str:  # print the glyph, not 'Sym.PLUS'
-        return self.value
-
-    def __format__(self, spec: str) -> str:
-        return format(self.value, spec)
 
     @classmethod
     def parse(cls, value: object, name: str = "value") -> Sym:
