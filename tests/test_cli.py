@@ -124,8 +124,6 @@ def test_simulate_real_nominal(tmp_path):
 # --------------------------------------------------------------------------- diagnose
 def test_diagnose_passes_path_and_flag_and_keeps_stdout_pure(monkeypatch, capsys, tmp_path):
     """Stray prints during the run go to stderr; stdout is what run_diagnose writes."""
-    from transcend_lab import pipeline
-
     seen = []
 
     def fake_run(path, as_json=False, *, stdout=None, stderr=None):
@@ -134,7 +132,7 @@ def test_diagnose_passes_path_and_flag_and_keeps_stdout_pure(monkeypatch, capsys
         stdout.write('{"detected_at": null, "steps": [], "candidates": []}\n')
         return 0
 
-    monkeypatch.setattr(pipeline, "run_diagnose", fake_run)
+    monkeypatch.setattr(cli, "run_diagnose", fake_run)
     rec = tmp_path / "r.csv"
     assert cli.main(["diagnose", str(rec), "--json"]) == 0
     out, err = capsys.readouterr()
@@ -145,9 +143,7 @@ def test_diagnose_passes_path_and_flag_and_keeps_stdout_pure(monkeypatch, capsys
 
 
 def test_diagnose_exit_status_is_run_diagnose_status(monkeypatch, capsys):
-    from transcend_lab import pipeline
-
-    monkeypatch.setattr(pipeline, "run_diagnose", lambda path, as_json=False, **kw: 2)
+    monkeypatch.setattr(cli, "run_diagnose", lambda path, as_json=False, **kw: 2)
     assert cli.main(["diagnose", "x.csv"]) == 2
     assert cli.main(["diagnose"]) == 2  # missing PATH: argparse, one line
     err = capsys.readouterr().err

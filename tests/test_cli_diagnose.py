@@ -3,7 +3,7 @@
 Bad files exit with status 2 and one line on stderr that names the file and
 the problem (column, row), no traceback, nothing on stdout; the input files
 are never modified (bytes and modification time compared, no new files).
-:func:`transcend_lab.pipeline.run_diagnose` is called directly; the console
+:func:`transcend_lab.cli.run_diagnose` is called directly; the console
 script is exercised once the coordinator has wired ``diagnose`` into cli.py.
 """
 
@@ -20,8 +20,8 @@ from pathlib import Path
 import pytest
 
 from transcend_lab import cli
+from transcend_lab.cli import run_diagnose
 from transcend_lab.paths import DATA_DIR, PROJ_ROOT
-from transcend_lab.pipeline import run_diagnose
 
 SIDECAR = {"sample_time": 0.02, "nominal_window": [0.0, 0.1],
            "units": {"T1": "degC", "T2": "degC", "P1": "kPa", "P2": "kPa"}, "fault": None}

@@ -8,7 +8,7 @@ Subcommands
 ``simulate SCENARIO -o PATH.csv [--seed N]``
     Write a simulated recording (``PATH.csv`` and its ``PATH.json`` sidecar).
 ``diagnose PATH.csv [--json]``
-    Run the whole pipeline on a recording (:func:`transcend_lab.pipeline.run_diagnose`):
+    Run the whole pipeline on a recording (:func:`run_diagnose`):
     the symbol table per step and the candidate set after each step, or with
     ``--json`` exactly one JSON object on stdout (everything else on stderr).
 
@@ -30,10 +30,11 @@ from __future__ import annotations
 
 import argparse
 import contextlib
+import os
 import sys
 from collections.abc import Callable, Sequence
 from pathlib import Path
-from typing import NoReturn
+from typing import IO, NoReturn
 
 __all__ = ["main", "build_parser", "UsageError", "SUBCOMMANDS", "cmd_reproduce", "cmd_simulate",
            "cmd_diagnose"]
@@ -141,15 +142,66 @@ def add_diagnose(sub: argparse._SubParsersAction) -> None:
     p.set_defaults(handler=cmd_diagnose)
 
 
+def run_diagnose(path: str | os.PathLike[str], as_json: bool = False, *,
+                 stdout: IO[str] | None = None, stderr: IO[str] | None = None) -> int:
+    """``transcend-lab diagnose PATH.csv [--json]``: print the diagnosis of a recording file.
+
+    Parameters
+    ----------
+    path : str or PathLike
+        The CSV file (its JSON sidecar beside it); only read, never modified.
+    as_json : bool
+        Print exactly one JSON object (:func:`transcend_lab.pipeline.to_json`) instead of the text
+        table (:func:`transcend_lab.pipeline.format_text`).
+    stdout, stderr : file, optional
+        Where the output and the error line go (default ``sys.stdout``,
+        ``sys.stderr``).  Warnings (e.g. a missing sidecar) go to stderr as
+        ``transcend-lab: warning: ...`` lines, only when the run succeeds.
+
+    Returns
+    -------
+    int
+        0 on success (also when nothing is detected); 2 for a bad file (one
+        line ``transcend-lab: error: ...`` on stderr naming the file, column
+        and row, no traceback).
+    """
+    import json
+    import warnings
+
+    from . import pipeline
+
+    out = sys.stdout if stdout is None else stdout
+    err = sys.stderr if stderr is None else stderr
+    p = Path(path)
+    try:
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always")
+            if p.is_dir():
+                raise ValueError(f"{p}: is a folder, expected a CSV file")
+            if p.suffix.lower() != ".csv":
+                raise ValueError(f"{p}: expected a file name ending in .csv")
+            run = pipeline.diagnose_recording(p)
+    except (ValueError, TypeError, OSError, UnicodeDecodeError) as exc:
+        text = str(exc).strip().splitlines()
+        print(f"{PROG}: error: {text[0] if text else type(exc).__name__}", file=err)
+        return 2
+    for w in caught:
+        lines = str(w.message).strip().splitlines()
+        print(f"{PROG}: warning: {lines[0] if lines else w.category.__name__}", file=err)
+    if as_json:
+        out.write(json.dumps(run.to_json()) + "\n")
+    else:
+        out.write(pipeline.format_text(run.result, run.trace, source=str(p)) + "\n")
+    return 0
+
+
 def cmd_diagnose(args: argparse.Namespace) -> int:
-    """``pipeline.run_diagnose``; 0 on success, 2 (one line on stderr) for a bad file.
+    """:func:`run_diagnose`; 0 on success, 2 (one line on stderr) for a bad file.
 
     The real stdout is handed to ``run_diagnose`` and everything else that
     would be printed while it runs is sent to stderr, so that with ``--json``
     stdout holds exactly one JSON object.
     """
-    from .pipeline import run_diagnose
-
     out, err = sys.stdout, sys.stderr
     with contextlib.redirect_stdout(err):
         return run_diagnose(args.path, args.as_json, stdout=out, stderr=err)

@@ -12,7 +12,7 @@ on the cooling system's temporal causal graph
 The renderings behind ``transcend-lab diagnose PATH.csv [--json]``
 (DESIGN.md section 6) live here too: :func:`format_text` (the per-step symbol
 table of the paper's Fig. 5(b) with the candidate set after each step) and
-:func:`to_json` (the section-6 schema, exactly), and :func:`run_diagnose`, the
+:func:`to_json` (the section-6 schema, exactly); ``transcend_lab.cli.run_diagnose`` is the
 command itself (exit status 0, or 2 with a one-line error for a bad file).
 
 Only the model's measurements are monitored (other sensor columns are
@@ -56,14 +56,11 @@ Examples
 
 from __future__ import annotations
 
-import json
 import math
 import os
-import sys
 import warnings
 from dataclasses import dataclass, replace
-from pathlib import Path
-from typing import IO, Any
+from typing import Any
 
 import pandas as pd
 
@@ -75,11 +72,8 @@ from .monitor import MonitorConfig, SymbolTrace, signal_to_symbol
 from .recording import Recording, read_csv
 
 __all__ = ["diagnose", "diagnose_recording", "PipelineRun", "load_recording", "format_text",
-           "to_json", "run_diagnose", "monitor_config_for", "model_jump_signals", "run_metrics",
-           "robustness", "PROG"]
-
-#: Program name used in the command's error lines.
-PROG = "transcend-lab"
+           "to_json", "monitor_config_for", "model_jump_signals", "run_metrics",
+           "robustness"]
 
 
 # --------------------------------------------------------------------------- input
@@ -464,54 +458,6 @@ def format_text(result: DiagnosisResult, trace: pd.DataFrame, source: str | None
 
 
 # --------------------------------------------------------------------------- command
-
-
-def run_diagnose(path: str | os.PathLike[str], as_json: bool = False, *,
-                 stdout: IO[str] | None = None, stderr: IO[str] | None = None) -> int:
-    """``transcend-lab diagnose PATH.csv [--json]``: print the diagnosis of a recording file.
-
-    Parameters
-    ----------
-    path : str or PathLike
-        The CSV file (its JSON sidecar beside it); only read, never modified.
-    as_json : bool
-        Print exactly one JSON object (:func:`to_json`) instead of the text
-        table (:func:`format_text`).
-    stdout, stderr : file, optional
-        Where the output and the error line go (default ``sys.stdout``,
-        ``sys.stderr``).  Warnings (e.g. a missing sidecar) go to stderr as
-        ``transcend-lab: warning: ...`` lines, only when the run succeeds.
-
-    Returns
-    -------
-    int
-        0 on success (also when nothing is detected); 2 for a bad file (one
-        line ``transcend-lab: error: ...`` on stderr naming the file, column
-        and row, no traceback).
-    """
-    out = sys.stdout if stdout is None else stdout
-    err = sys.stderr if stderr is None else stderr
-    p = Path(path)
-    try:
-        with warnings.catch_warnings(record=True) as caught:
-            warnings.simplefilter("always")
-            if p.is_dir():
-                raise ValueError(f"{p}: is a folder, expected a CSV file")
-            if p.suffix.lower() != ".csv":
-                raise ValueError(f"{p}: expected a file name ending in .csv")
-            run = diagnose_recording(p)
-    except (ValueError, TypeError, OSError, UnicodeDecodeError) as exc:
-        text = str(exc).strip().splitlines()
-        print(f"{PROG}: error: {text[0] if text else type(exc).__name__}", file=err)
-        return 2
-    for w in caught:
-        lines = str(w.message).strip().splitlines()
-        print(f"{PROG}: warning: {lines[0] if lines else w.category.__name__}", file=err)
-    if as_json:
-        out.write(json.dumps(run.to_json()) + "\n")
-    else:
-        out.write(format_text(run.result, run.trace, source=str(p)) + "\n")
-    return 0
 
 
 # --------------------------------------------------------------------------- summaries
