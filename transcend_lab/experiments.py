@@ -31,6 +31,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .signals._checks import as_int, as_real
+
 __all__ = [
     "DemoSignal", "first_order_rise", "crlb_derivative", "slope_variance_mc",
     "delay_samples", "accuracy_band", "derivative_table", "design_length",
@@ -40,23 +42,6 @@ __all__ = [
 
 #: Samples per hour at the paper's 0.02 s sample time: ARL0 of one false alarm per hour.
 FALSE_ALARMS_PER_HOUR_50HZ = 3600 / 0.02
-
-
-def _positive_int(value: object, name: str, minimum: int = 1) -> int:
-    if isinstance(value, bool) or not isinstance(value, (int, np.integer)):
-        raise TypeError(f"{name} must be an int, got {type(value).__name__}")
-    if int(value) < minimum:
-        raise ValueError(f"{name} must be >= {minimum}, got {value}")
-    return int(value)
-
-
-def _positive(value: object, name: str, allow_zero: bool = False) -> float:
-    if isinstance(value, bool) or not isinstance(value, (int, float, np.number)):
-        raise TypeError(f"{name} must be a number, got {type(value).__name__}")
-    v = float(value)
-    if not math.isfinite(v) or v < 0 or (v == 0 and not allow_zero):
-        raise ValueError(f"{name} must be {'>= 0' if allow_zero else '> 0'}, got {value}")
-    return v
 
 
 # =========================================================================== derivatives
@@ -127,9 +112,10 @@ def first_order_rise(duration: float = 6.0, dt: float = 0.02, onset: float = 1.0
     >>> [round(float(v), 3) for v in s.slope]
     [0.0, 1.0, 0.607, 0.368]
     """
-    duration, dt, tau = (_positive(duration, "duration"), _positive(dt, "dt"),
-                         _positive(tau, "tau"))
-    noise = _positive(noise, "noise", allow_zero=True)
+    duration = as_real(duration, "duration", positive=True)
+    dt = as_real(dt, "dt", positive=True)
+    tau = as_real(tau, "tau", positive=True)
+    noise = as_real(noise, "noise", nonnegative=True)
     n = int(round(duration / dt))
     if n < 2:
         raise ValueError(f"duration must cover at least 2 samples of dt={dt}, got {duration}")
@@ -177,12 +163,12 @@ def crlb_derivative(length: int, order: int = 1, degree: int | None = None,
     >>> round(crlb_derivative(5, order=1, degree=2) / crlb_derivative(5), 3)  # end-point slope
     12.429
     """
-    length = _positive_int(length, "length", 2)
-    order = _positive_int(order, "order", 1)
-    degree = order if degree is None else _positive_int(degree, "degree", order)
+    length = as_int(length, "length", 2)
+    order = as_int(order, "order", 1)
+    degree = order if degree is None else as_int(degree, "degree", order)
     if length < degree + 1:
         raise ValueError(f"length must be >= degree + 1 = {degree + 1}, got {length}")
-    dt, sigma = _positive(dt, "dt"), _positive(sigma, "sigma")
+    dt, sigma = as_real(dt, "dt", positive=True), as_real(sigma, "sigma", positive=True)
     # centre and scale the time axis for conditioning, then map back
     t = -np.arange(length, dtype=float)
     c = t.mean()
@@ -214,10 +200,10 @@ def slope_variance_mc(length: int, sigma: float = 1.0, dt: float = 0.02, reps: i
     """
     from .signals.derivative import estimate_derivative
 
-    length = _positive_int(length, "length", 2)
-    reps = _positive_int(reps, "reps", 2)
-    order = _positive_int(order, "order", 1)
-    sigma, dt = _positive(sigma, "sigma"), _positive(dt, "dt")
+    length = as_int(length, "length", 2)
+    reps = as_int(reps, "reps", 2)
+    order = as_int(order, "order", 1)
+    sigma, dt = as_real(sigma, "sigma", positive=True), as_real(dt, "dt", positive=True)
     n = reps * length
     t = np.arange(n) * dt
     coef = [1.0, 0.5, 0.1 if (degree or order) >= 2 else 0.0]
@@ -251,8 +237,8 @@ def delay_samples(length: int, dt: float = 1.0) -> float:
     """
     from .signals.derivative import estimate_derivative
 
-    length = _positive_int(length, "length", 2)
-    dt = _positive(dt, "dt")
+    length = as_int(length, "length", 2)
+    dt = as_real(dt, "dt", positive=True)
     t = np.arange(3 * length) * dt
     est = estimate_derivative(t**2, dt, length, order=1)
     k = t.size - 1
@@ -280,8 +266,8 @@ def accuracy_band(h: np.ndarray, tol: float = 0.03, n_freq: int = 20000) -> floa
     """
     from .signals.derivative import frequency_response
 
-    tol = _positive(tol, "tol")
-    w, H = frequency_response(np.asarray(h, dtype=float), _positive_int(n_freq, "n_freq", 3))
+    tol = as_real(tol, "tol", positive=True)
+    w, H = frequency_response(np.asarray(h, dtype=float), as_int(n_freq, "n_freq", 3))
     w, H = w[1:], np.abs(H[1:])
     bad = np.flatnonzero(np.abs(H / w - 1.0) > tol)
     return float(np.pi if bad.size == 0 else (w[bad[0] - 1] if bad[0] > 0 else 0.0))
@@ -332,8 +318,10 @@ def design_length(sigma: float, slope_threshold: float = 0.05, dt: float = 0.02,
     """
     from .signals.derivative import derivative_filter, noise_gain
 
-    sigma, s_th, dt, z = (_positive(sigma, "sigma"), _positive(slope_threshold,
-                          "slope_threshold"), _positive(dt, "dt"), _positive(z, "z"))
+    sigma = as_real(sigma, "sigma", positive=True)
+    s_th = as_real(slope_threshold, "slope_threshold", positive=True)
+    dt = as_real(dt, "dt", positive=True)
+    z = as_real(z, "z", positive=True)
     limit = (s_th * dt / (z * sigma)) ** 2
     lo, hi = 2, 2
     while noise_gain(derivative_filter(hi)) > limit:
@@ -363,10 +351,10 @@ def noisy_step(n: int, onset: int, snr: float, sigma: float = 1.0, mu0: float = 
     >>> (x / 1e-6).round(0).tolist()
     [0.0, -0.0, 1.0, 2.0, 1.0, 2.0]
     """
-    n = _positive_int(n, "n")
+    n = as_int(n, "n", 1)
     if onset < 0:
         raise ValueError(f"onset must be >= 0, got {onset}")
-    sigma = _positive(sigma, "sigma")
+    sigma = as_real(sigma, "sigma", positive=True)
     x = mu0 + np.random.default_rng(seed).normal(0.0, sigma, n)
     x[onset:] += snr * sigma
     return x
@@ -460,8 +448,8 @@ def glr_run_lengths(threshold: float, window: int | None, reps: int, seed: int =
     from .signals.arl import glr_arl
     from .signals.glr import glr
 
-    reps = _positive_int(reps, "reps")
-    threshold = _positive(threshold, "threshold")
+    reps = as_int(reps, "reps", 1)
+    threshold = as_real(threshold, "threshold", positive=True)
     if chunk is None:
         chunk = int(min(max(1000, glr_arl(threshold, window)), 200_000))
     rng = np.random.default_rng(seed)
@@ -538,9 +526,9 @@ def detection_delays(snr: float, threshold: float, reps: int, detector: str = "g
     """
     from .signals.glr import cusum, glr
 
-    snr = _positive(snr, "snr")
-    threshold = _positive(threshold, "threshold")
-    reps = _positive_int(reps, "reps")
+    snr = as_real(snr, "snr", positive=True)
+    threshold = as_real(threshold, "threshold", positive=True)
+    reps = as_int(reps, "reps", 1)
     if detector == "glr":
         def stat(x):
             return glr(x, 0.0, 1.0, threshold, window=window).statistic
@@ -571,7 +559,7 @@ def lorden_delay(snr: float, arl0: float) -> float:
     >>> round(lorden_delay(1.0, 1e4), 2)
     18.42
     """
-    snr, arl0 = _positive(snr, "snr"), _positive(arl0, "arl0")
+    snr, arl0 = as_real(snr, "snr", positive=True), as_real(arl0, "arl0", positive=True)
     return math.log(arl0) / (snr**2 / 2)
 
 

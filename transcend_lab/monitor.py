@@ -81,6 +81,7 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
+from .recording import check_samples
 from .responses import suspension_event
 from .signals.derivative import estimate_derivative
 from .signals.discontinuity import discontinuity_test
@@ -829,35 +830,12 @@ def _read_input(recording: Any, cfg: MonitorConfig) -> tuple[pd.DataFrame, float
                         f"'time' column, got {type(recording).__name__}")
     if not isinstance(frame, pd.DataFrame):
         raise TypeError(f"recording.frame: expected a DataFrame, got {type(frame).__name__}")
-    if "time" not in frame.columns:
-        raise ValueError(f"recording: missing column 'time' (columns: {list(frame.columns)})")
-    if frame.columns.duplicated().any():
-        dup = list(frame.columns[frame.columns.duplicated()])
-        raise ValueError(f"recording: duplicated columns {dup}")
-    try:
-        t = frame["time"].to_numpy(dtype=float)
-    except (TypeError, ValueError):
-        raise ValueError("recording: column 'time' is not numeric") from None
+    # the recording checks (time, numbers, uniform sampling, window): one place, recording.py
+    win = cfg.nominal_window if cfg.nominal_window is not None else meta.get("nominal_window")
+    columns, dt, win = check_samples(frame, meta.get("sample_time"), win, "recording")
+    t = columns["time"]
     if t.size < 3:
         raise ValueError(f"recording: expected at least 3 rows, got {t.size}")
-    if not np.all(np.isfinite(t)):
-        bad = int(np.flatnonzero(~np.isfinite(t))[0])
-        raise ValueError(f"recording: column 'time' has a non-finite value at row {bad}")
-    dts = np.diff(t)
-    if np.any(dts <= 0):
-        bad = int(np.flatnonzero(dts <= 0)[0]) + 1
-        raise ValueError(f"recording: column 'time' is not increasing at row {bad}")
-    dt = meta.get("sample_time")
-    if dt is None:
-        dt = float(np.median(dts))
-    elif not _is_real(dt) or dt <= 0:
-        raise ValueError(f"recording.meta['sample_time']: expected a number > 0, got {dt!r}")
-    dt = float(dt)
-    off = np.abs(dts - dt) > 1e-3 * dt
-    if np.any(off):
-        bad = int(np.flatnonzero(off)[0]) + 1
-        raise ValueError(f"recording: column 'time' is not uniformly sampled at row {bad} "
-                         f"(step {dts[bad - 1]:.6g} s, expected {dt:.6g} s)")
 
     if cfg.signals is not None:
         missing = [s for s in cfg.signals if s not in frame.columns]
@@ -874,29 +852,11 @@ def _read_input(recording: Any, cfg: MonitorConfig) -> tuple[pd.DataFrame, float
         if unknown:
             raise ValueError(f"config.jump_signals: {unknown} are not among the monitored "
                              f"signals {names}")
-    for c in names:
-        try:
-            v = frame[c].to_numpy(dtype=float)
-        except (TypeError, ValueError):
-            raise ValueError(f"recording: column {c!r} is not numeric") from None
-        if not np.all(np.isfinite(v)):
-            bad = int(np.flatnonzero(~np.isfinite(v))[0])
-            raise ValueError(f"recording: column {c!r} has a NaN or non-finite value "
-                             f"at row {bad}")
-
-    win = cfg.nominal_window if cfg.nominal_window is not None else meta.get("nominal_window")
     if win is None:
         win = (float(t[0]), float(t[0] + 0.2 * (t[-1] - t[0])))
         warnings.warn("recording: no nominal_window given; using the first 20 % of the record "
                       f"[{win[0]:.6g}, {win[1]:.6g}] s", UserWarning, stacklevel=3)
-    try:
-        w0, w1 = float(win[0]), float(win[1])
-    except (TypeError, ValueError, IndexError):
-        raise ValueError(f"nominal_window: expected [t0, t1] in seconds, got {win!r}") from None
-    if not (w0 < w1) or w0 < t[0] - dt / 2 or w1 > t[-1] + dt / 2:
-        raise ValueError(f"nominal_window: [{w0}, {w1}] s must be an increasing interval "
-                         f"inside the record [{t[0]}, {t[-1]}] s")
-    return frame, dt, (w0, w1), names
+    return pd.DataFrame(columns), dt, win, names
 
 
 # --------------------------------------------------------------------------- pipeline

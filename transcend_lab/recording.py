@@ -39,7 +39,7 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-__all__ = ["Recording", "read_csv", "KNOWN_UNITS"]
+__all__ = ["Recording", "read_csv", "check_samples", "KNOWN_UNITS"]
 
 #: Units a sidecar may name; the pipeline works in degC and kPa absolute.
 KNOWN_UNITS: frozenset[str] = frozenset({"degC", "kPa", "K", "Pa", "bar", "L/s", "m3/s", "rpm",
@@ -48,15 +48,51 @@ _DEFAULT_UNITS = {"T": "degC", "P": "kPa"}
 _REL_TOL = 1e-6  # allowed relative jitter of the sample time
 
 
-def _fail(source: str, column: str | None, row: int | None, what: str) -> ValueError:
+def _fail(source: str, column: str | None, row: int | None, what: str,
+          detail: str = "") -> ValueError:
+    """``SOURCE: column 'C', row R (line L): WHAT DETAIL``; with ``{row}`` in ``what``
+    the row is named there instead (``not increasing at row R (line L)``)."""
     col = f"column {column!r}" if column is not None else "column -"
+    if row is not None and "{row}" in what:
+        return ValueError(f"{source}: {col}: " + what.format(row=f"row {row} (line {row + 2})")
+                          + detail)
     r = f"row {row} (line {row + 2})" if row is not None else "row -"
-    return ValueError(f"{source}: {col}, {r}: {what}")
+    return ValueError(f"{source}: {col}, {r}: {what}{detail}")
 
 
-def _validate(frame: pd.DataFrame, meta: dict[str, Any], source: str,
-              inferred: bool) -> tuple[pd.DataFrame, dict[str, Any]]:
-    """Check ``frame`` and ``meta``; return a float frame and completed meta."""
+def check_samples(frame: pd.DataFrame, sample_time: float | None = None,
+                  nominal_window: Any = None, source: str = "recording",
+                  ) -> tuple[dict[str, np.ndarray], float, tuple[float, float] | None]:
+    """The checks every consumer of sampled data needs (DESIGN.md section 5).
+
+    ``time`` present and first, no duplicated columns, every cell a finite
+    number, time increasing and uniformly sampled at ``sample_time``
+    (inferred as the median step when None), and the nominal window, if
+    given, an increasing interval inside the record.  Units and the fault
+    record are the :class:`Recording`'s business and are not checked here.
+
+    Returns
+    -------
+    columns : dict of str -> ndarray
+        Every column as a float array, in order.
+    sample_time : float
+        In seconds.
+    nominal_window : (float, float) or None
+        In seconds, None when not given.
+
+    Raises
+    ------
+    ValueError
+        Naming ``source``, the column and the row (and its line in a CSV file).
+
+    Examples
+    --------
+    >>> df = pd.DataFrame({'time': [0.0, 0.5, 1.0, 1.6], 'P2': [1.0, 2.0, 3.0, 4.0]})
+    >>> check_samples(df)
+    Traceback (most recent call last):
+    ...
+    ValueError: recording: column 'time': not uniformly sampled at row 3 (line 5): step ...
+    """
     cols = [str(c) for c in frame.columns]
     if len(cols) == 0 or len(frame) == 0:
         raise _fail(source, None, None, "no data (an empty recording)")
@@ -91,24 +127,41 @@ def _validate(frame: pd.DataFrame, meta: dict[str, Any], source: str,
     d = np.diff(t)
     if (d <= 0).any():
         i = int(np.flatnonzero(d <= 0)[0]) + 1
-        raise _fail(source, "time", i,
-                    f"time not increasing ({float(t[i - 1])!r} then {float(t[i])!r})")
-    meta = dict(meta)
-    dt_inf = float(np.median(d))
-    dt = meta.get("sample_time")
-    if dt is None:
-        dt = dt_inf
-        if not inferred:
-            meta["sample_time"] = dt
-    if not isinstance(dt, (int, float)) or not dt > 0:
+        raise _fail(source, "time", i, "time not increasing at {row}",
+                    f" ({float(t[i - 1])!r} then {float(t[i])!r})")
+    dt = float(np.median(d)) if sample_time is None else sample_time
+    if isinstance(dt, bool) or not isinstance(dt, (int, float)) or not dt > 0:
         raise _fail(source, "time", None, f"sample_time: expected a positive number, got {dt!r}")
     dt = float(dt)
     tol = _REL_TOL * dt + 4 * np.finfo(float).eps * max(abs(t[0]), abs(t[-1]))
     off = np.abs(d - dt) > tol
     if off.any():
         i = int(np.flatnonzero(off)[0]) + 1
-        raise _fail(source, "time", i, f"non-uniform sampling: step {float(d[i - 1])!r} s, "
-                    f"expected {dt!r} s")
+        raise _fail(source, "time", i, "not uniformly sampled at {row}",
+                    f": step {float(d[i - 1])!r} s, expected {dt!r} s")
+    if nominal_window is None:
+        return out, dt, None
+    try:
+        a, b = (float(v) for v in nominal_window)
+    except (TypeError, ValueError):
+        raise _fail(source, "time", None,
+                    f"nominal_window: expected [start, end], got {nominal_window!r}") from None
+    if not (a < b) or a < t[0] - dt / 2 or b > t[-1] + dt / 2:
+        r = int(np.searchsorted(t, b if a >= t[0] - dt / 2 else a))
+        raise _fail(source, "time", min(r, len(t) - 1),
+                    f"nominal_window {[a, b]} outside the record [{float(t[0])!r}, "
+                    f"{float(t[-1])!r}] s")
+    return out, dt, (a, b)
+
+
+def _validate(frame: pd.DataFrame, meta: dict[str, Any],
+              source: str) -> tuple[pd.DataFrame, dict[str, Any]]:
+    """Check ``frame`` and ``meta``; return a float frame and completed meta."""
+    meta = dict(meta)
+    out, dt, win = check_samples(frame, meta.get("sample_time"), meta.get("nominal_window"),
+                                 source)
+    cols = list(out)
+    t = out["time"]
     meta["sample_time"] = dt
     units = dict(meta.get("units") or {})
     for c in cols[1:]:
@@ -124,20 +177,9 @@ def _validate(frame: pd.DataFrame, meta: dict[str, Any], source: str,
             raise _fail(source, c, None, f"unknown unit {u!r}; expected one of "
                         f"{sorted(KNOWN_UNITS)}")
     meta["units"] = {c: units[c] for c in cols[1:]}
-    win = meta.get("nominal_window")
     if win is None:
-        win = [float(t[0]), float(t[0] + 0.2 * (t[-1] - t[0]))]
-    try:
-        a, b = (float(v) for v in win)
-    except (TypeError, ValueError):
-        raise _fail(source, "time", None,
-                    f"nominal_window: expected [start, end], got {win!r}") from None
-    if not (a < b) or a < t[0] - dt / 2 or b > t[-1] + dt / 2:
-        r = int(np.searchsorted(t, b if a >= t[0] - dt / 2 else a))
-        raise _fail(source, "time", min(r, len(t) - 1),
-                    f"nominal_window {[a, b]} outside the record [{float(t[0])!r}, "
-                    f"{float(t[-1])!r}] s")
-    meta["nominal_window"] = [a, b]
+        win = (float(t[0]), float(t[0] + 0.2 * (t[-1] - t[0])))
+    meta["nominal_window"] = list(win)
     meta.setdefault("fault", None)
     f = meta["fault"]
     if f is not None and (not isinstance(f, dict) or "name" not in f):
@@ -185,7 +227,7 @@ class Recording:
         m = dict(meta)
         m["sample_time"] = sample_time
         m["nominal_window"] = None if nominal_window is None else list(nominal_window)
-        df, m = _validate(frame, m, origin, inferred=False)
+        df, m = _validate(frame, m, origin)
         return cls(df, m)
 
     # -- convenience -------------------------------------------------------------
@@ -326,7 +368,7 @@ def read_csv(path: str | Path) -> Recording:
     else:
         meta = {}
         inferred = True
-    df, meta = _validate(frame, meta, src, inferred=False)
+    df, meta = _validate(frame, meta, src)
     if inferred:
         warnings.warn(f"{src}: no sidecar {side.name}; sample time inferred as "
                       f"{meta['sample_time']!r} s, nominal window = first 20 % "

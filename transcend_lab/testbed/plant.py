@@ -245,31 +245,16 @@ def rhs(t: float, y: np.ndarray, p: PlantParams, ramp: tuple | None = None) -> l
     -------
     list of 9 floats
     """
-    v = {"k_uh": p.k_uh, "x_stuck": p.x_stuck}
-    rho, cp = p.rho, p.cp
-    k_hlo, k_block, k_rad, s, s_fan = p.k_hlo, p.k_block, p.k_rad, p.s_pump, p.s_fan
-    a_leak, a_lrad = p.a_leak, p.a_leak_rad
+    # the parameters a ramp may move, at their value at time t
+    v = {f: getattr(p, f) for f in _RAMPABLE}
     if ramp is not None:
         name, v0, v1, t0, t1 = ramp
-        val = v0 + (v1 - v0) * min(max((t - t0) / (t1 - t0), 0.0), 1.0)
-        if name == "a_leak":
-            a_leak = val
-        elif name == "a_leak_rad":
-            a_lrad = val
-        elif name == "k_rad":
-            k_rad = val
-        elif name == "k_hlo":
-            k_hlo = val
-        elif name == "k_block":
-            k_block = val
-        elif name == "s_pump":
-            s = val
-        elif name == "s_fan":
-            s_fan = val
-        elif name in v:
-            v[name] = val
-        else:  # pragma: no cover - guarded by simulate_plant
+        if name not in v:  # pragma: no cover - guarded by simulate_plant
             raise ValueError(f"ramp: field {name!r} cannot be ramped")
+        v[name] = v0 + (v1 - v0) * min(max((t - t0) / (t1 - t0), 0.0), 1.0)
+    rho, cp = p.rho, p.cp
+    k_hlo, k_block, k_rad, s, s_fan = v["k_hlo"], v["k_block"], v["k_rad"], v["s_pump"], v["s_fan"]
+    a_leak, a_lrad = v["a_leak"], v["a_leak_rad"]
     Q_e, Q_ro, q_top, p2, T_m, T_b, T_th, T_r, T_wax = y
     a = _algebraic(y, p, v)
     x, P1, P_top, V_air = a["x"], a["P1"], a["P_top"], a["V_air"]
