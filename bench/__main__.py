@@ -38,7 +38,7 @@ def main(argv: list[str] | None = None) -> int:
     out_dir = REPORTS_DIR / "benchmarks"
     out_dir.mkdir(parents=True, exist_ok=True)
     names = args.names or sorted(p.stem[len("bench_"):] for p in BENCH_DIR.glob("bench_*.py"))
-    rows, failures = [], []
+    failures = []
     for name in names:
         t0 = time.perf_counter()
         try:
@@ -50,15 +50,22 @@ def main(argv: list[str] | None = None) -> int:
         result["wall_seconds"] = time.perf_counter() - t0
         result["quick"] = args.quick
         (out_dir / f"{name}.json").write_text(json.dumps(result, indent=2, default=float))
-        rows += result.get("summary", [])
         print(f"bench {name}: {result['wall_seconds']:.1f} s", file=sys.stderr)
+    # the summary covers every benchmark whose results are on disk, so running one
+    # benchmark updates its rows and keeps the others' from their last run
+    rows = []
+    for path in sorted(out_dir.glob("*.json")):
+        try:
+            rows += json.loads(path.read_text()).get("summary", [])
+        except (OSError, ValueError):
+            print(f"skipping unreadable {path}", file=sys.stderr)
     lines = ["| benchmark | metric | value | target | met |", "|---|---|---|---|---|"]
     for r in rows:
         met = {True: "yes", False: "**no**", None: ""}[r.get("met")]
         lines.append(f"| {r['benchmark']} | {r['metric']} | {_fmt(r.get('value'))} | "
                      f"{_fmt(r.get('target'))} | {met} |")
-    mode = "quick" if args.quick else "full"
-    (out_dir / "summary.md").write_text(f"# Benchmarks ({mode} run)\n\n" + "\n".join(lines) + "\n")
+    (out_dir / "summary.md").write_text("# Benchmarks (latest run of each; the JSON files say "
+                                        "which were quick)\n\n" + "\n".join(lines) + "\n")
     print("\n".join(lines))
     if failures:
         print("failed: " + " ".join(failures), file=sys.stderr)
