@@ -307,3 +307,57 @@ def test_the_tcg_is_the_one_of_the_reference_file():
                       if i.edge is None) == ref[name]["node_parameters"], name
         assert dict(sorted(t.measurements.items())) == ref[name]["measurements"], name
         assert t.fast_params() == ref[name]["fast_params"], name
+
+
+# ------------------------------------------------- the inertance's unresolved direction
+
+
+def test_ringing_half_period_is_computed_from_the_plant():
+    """The lower-hose mode of C_lh with I_ro and I_e: 35 ms at the nominal point, and it
+    scales as sqrt(I C) (both inertances and the compliance x 4: twice as long)."""
+    from dataclasses import replace
+
+    from transcend_lab.systems.cooling.constants import PlantParams
+    from transcend_lab.systems.cooling.model import MEDIAN_REACH, ringing_half_periods
+
+    nominal = ringing_half_periods()
+    assert nominal["Irad_out"] == pytest.approx(0.035, abs=5e-4)
+    p = PlantParams()
+    slow = ringing_half_periods(replace(p, I_ro=4 * p.I_ro, I_e=4 * p.I_e, C_lh=4 * p.C_lh))
+    assert slow["Irad_out"] == pytest.approx(4 * nominal["Irad_out"], rel=0.15)
+    assert MEDIAN_REACH == pytest.approx(0.06)  # 3 of the 5 median samples at 50 Hz
+
+
+def test_robust_model_leaves_the_inertance_direction_open():
+    from transcend_lab.pipeline import PAPER, ROBUST
+
+    assert ROBUST.model().unresolved_params() == ("Irad_out",)
+    assert PAPER.model().unresolved_params() == ()
+    assert tl.cooling_model(ringing_resolution=0.01).unresolved_params() == ()
+    sig = tl.predict_signatures(ROBUST.model(), "Irad_out+", 3)
+    assert str(sig["P2"]) == "...." and str(sig["T1"])[:2] == "00"
+    assert sig == tl.predict_signatures(ROBUST.model(), "Irad_out-", 3)
+    with pytest.raises(ValueError, match="ringing_resolution"):
+        tl.cooling_model(ringing_resolution=0.0)
+
+
+def test_the_median_filtered_inertance_response_has_no_fixed_sign():
+    """Why the direction is open: on the +-20 % plants the step of I_ro (x 1.75,
+    noise-free) rings P2 with a half-period below the median filter's reach; after the
+    filter, the largest deviation of P2 in the first 0.3 s is a rise on some plants and a
+    fall on others, while the model (before the ringing was considered) predicted a fall."""
+    import numpy as np
+    from scipy.signal import medfilt
+
+    from transcend_lab.lab.evaluation.grid import plant_draw
+    from transcend_lab.systems.cooling.testbed.scenarios import simulate
+
+    signs = set()
+    for draw in range(10):
+        rec = simulate("radiator_outflow_inertia", seed=0, noise_scale=0.0, fault_time=5.0,
+                       duration=6.0, fault_size=1.75, **plant_draw(draw, 0.2))
+        p2 = rec.frame["P2"].to_numpy()
+        k = int(np.searchsorted(rec.time, 5.0))
+        dev = medfilt(p2, 5)[k:k + 15] - p2[k - 1]
+        signs.add(int(np.sign(dev[np.argmax(np.abs(dev))])))
+    assert signs == {-1, 1}

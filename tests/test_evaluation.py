@@ -16,7 +16,7 @@ import pytest
 from transcend_lab.core.symbols import Fault, Feature, Signature
 from transcend_lab.diagnosis.engine import Refutation
 from transcend_lab.diagnosis.refinement import refine_step
-from transcend_lab.lab.evaluation import grid, metrics, run
+from transcend_lab.lab.evaluation import grid, metrics, run, runner
 from transcend_lab.lab.evaluation.grid import RunSpec, build_grid, plant_draw
 from transcend_lab.systems.cooling.constants import PlantParams
 
@@ -413,6 +413,31 @@ def test_thermostat_sizes_are_relative_to_the_drawn_plant() -> None:
     assert run.fault_size("thermostat_stuck_open", 0.5, {}) == pytest.approx((x0_nom + 1) / 2)
     # the other faults scale as the testbed's scaled_size
     assert run.fault_size("radiator_clog", 0.5, p) == 2.5
+
+
+def test_a_stuck_thermostat_on_a_saturated_plant_is_not_applicable() -> None:
+    # draw 3 of the +-20 % set: the drawn plant runs with its thermostat fully open
+    row = run.run_one(RunSpec(0, "thermostat_stuck_open", 1.0, 1.0, 0, 3, 0.2, duration=30.0))
+    assert row["x0"] == 1.0 and row["status"] == "n/a" and row["outcome"] is None
+    assert "changes nothing" in row["error"] and row["error_stage"] is None
+    table = pd.DataFrame([row, run.run_one(RunSpec(1, "nominal", None, 1.0, 0, 0, 0.2,
+                                                   duration=30.0))])
+    m = metrics.summarize(table)
+    assert m["not_applicable"] == 1 and m["errors"] == 0 and m["faulty_runs"] == 0
+    assert m["false_negative_rate"] is None  # left out of every rate
+    assert list(m["not_applicable_by_scenario"]) == ["thermostat_stuck_open"]
+    assert "runs not applicable (left out of every rate): 1" in runner.format_summary(m)
+
+
+def test_a_run_whose_plant_cannot_be_calibrated_counts_as_not_identified() -> None:
+    # draw 3 of the +-20 % set: 221.9 kPa mean pressure, beyond the calibrated knobs
+    spec = RunSpec(0, "large_leak", 1.0, 1.0, 0, 3, 0.2, pre_fault=30.0)
+    with pytest.warns(RuntimeWarning, match="identification skipped"):
+        row = run.run_one(spec, identify=True)
+    assert row["status"] == "ok" and row["outcome"] == "TP" and row["kept"] is True
+    assert row["top_fault"] == run.NOT_IDENTIFIED and row["size_estimate"] is None
+    m = metrics.summarize(pd.DataFrame([row]))
+    assert m["top1_rate"] == 0.0
 
 
 def test_the_docs_list_exactly_the_multiplied_fields() -> None:

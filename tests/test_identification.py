@@ -167,10 +167,12 @@ def test_intervals_cover_the_truth_at_the_nominal_rate():
 
 def test_large_leak_keeps_rleak_and_rejects_irad_out(large):
     _, ident = large
-    # the robust assumptions keep Rrad+ and Rhose_up- next to the paper's pair: every
-    # candidate but the leak is rejected by the fit
+    # the robust assumptions keep Rrad+, Rhose_up- and Irad_out- (an inertance's
+    # direction is unresolved) next to the paper's pair: every candidate but the leak
+    # is rejected by the fit
     faults = [e["fault"] for e in ident]
-    assert faults[0] == "Rleak-" and set(faults) == {"Rleak-", "Irad_out+", "Rrad+", "Rhose_up-"}
+    assert faults[0] == "Rleak-" and set(faults) == {"Rleak-", "Irad_out+", "Irad_out-",
+                                                     "Rrad+", "Rhose_up-"}
     leak, irad = ident[0], next(e for e in ident if e["fault"] == "Irad_out+")
     assert not leak["rejected"] and all(e["rejected"] for e in ident[1:])
     assert "P1" in irad["reason"] or "P2" in irad["reason"] or "times" in irad["reason"]

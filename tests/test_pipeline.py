@@ -299,3 +299,21 @@ def test_widget_knobs_rerun_the_pipeline():
     knobs["scenario"].value = "small_leak"
     title = w.result.axes[0].get_title()
     assert title.startswith("small_leak: ") and "Rleak-" in title and "Rrad+" in title
+
+
+def test_a_plant_the_model_cannot_be_calibrated_to_keeps_its_diagnosis(monkeypatch):
+    """Identification that cannot calibrate (the +-20 % plant of draw 3 in the sweep)
+    warns and leaves the diagnosis whole, instead of losing the recording."""
+    from transcend_lab.systems.cooling.identification import CalibrationError
+
+    def no_calibration(*args, **kwargs):
+        raise CalibrationError("recording: calibration failed: the model cannot reach the "
+                               "nominal levels (mean P 221.93 kPa)")
+
+    monkeypatch.setattr(pipeline, "identify_candidates", no_calibration)
+    rec = tl.testbed.simulate("large_leak", seed=0, duration=20.0)
+    with pytest.warns(RuntimeWarning, match="identification skipped: recording: calibration"):
+        run = pipeline.diagnose_recording(rec)
+    assert "Rleak-" in [str(f) for f in run.result.candidates]
+    assert run.result.identification == []
+    assert issubclass(CalibrationError, ValueError)

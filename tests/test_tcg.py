@@ -90,3 +90,20 @@ def test_caches_follow_edits_of_the_public_graph():
     assert t.instantaneous_order().index("a") < t.instantaneous_order().index("c")
     t.mark_unknown_sign("b", "c")
     assert str(predict_signatures(t, "R+", order=1)["c"]) == "0."
+
+
+def test_an_unresolved_parameter_propagates_unknown_and_is_generated_both_ways():
+    from transcend_lab.core.symbols import UNKNOWN_CODE
+    from transcend_lab.diagnosis.hypotheses import generate_hypotheses
+    from transcend_lab.diagnosis.signatures import propagate
+
+    t = TemporalCausalGraph.from_edges([("e", "f", 1, True, "I", -1),
+                                        ("f", "p", 1, False, "R", 1)], ["p"])
+    assert sorted(map(str, generate_hypotheses(t, "p", "+"))) == ["I-", "R+"]
+    t.mark_unresolved(["I"])
+    assert propagate(t, "I+", order=1)["p"][0] == UNKNOWN_CODE
+    assert propagate(t, "R+", order=1)["p"] == [1, 0]  # other faults keep their signs
+    assert sorted(map(str, generate_hypotheses(t, "p", "+"))) == ["I+", "I-", "R+"]
+    assert t.copy().unresolved_params() == ("I",)
+    with pytest.raises(ValueError, match="not parameters"):
+        t.mark_unresolved(["nope"])

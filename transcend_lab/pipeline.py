@@ -50,7 +50,7 @@ Examples
 >>> run.trace.detected_at, [str(f) for f in run.result.candidates]
 (10.02, ['Irad_out+', 'Rleak-'])
 >>> [str(f) for f in diagnose_recording(rec).result.candidates]   # robust (default)
-['Irad_out+', 'Rhose_up-', 'Rleak-', 'Rrad+']
+['Irad_out+', 'Irad_out-', 'Rhose_up-', 'Rleak-', 'Rrad+']
 >>> to_json(run.result, run.trace)['steps'][0]['features']['P2']
 {'magnitude': '-', 'slope': None, 'jump': True}
 """
@@ -73,8 +73,9 @@ from .model.tcg import TemporalCausalGraph
 from .monitor import MonitorConfig, SymbolTrace, signal_to_symbol
 from .systems import model_path
 from .systems.cooling.identification import SIGNALS as _COOLING_SIGNALS
+from .systems.cooling.identification import CalibrationError
 from .systems.cooling.identification import identify as _cooling_identify
-from .systems.cooling.model import JUMP_RESOLUTION, cooling_model
+from .systems.cooling.model import JUMP_RESOLUTION, MEDIAN_REACH, cooling_model
 
 # --- fault identification (docs/identification.md) ---------------------------------------
 
@@ -254,6 +255,9 @@ class Assumptions:
     jump_resolution : float or None
         Storage elements faster than this [s] are *quick*: a '?' of the sign of
         their first-order response is consistent (``cooling_model(jump_resolution=)``).
+    ringing_resolution : float or None
+        Inertances whose change shows only as a ringing with a half-period below
+        this [s] have an unresolved direction (``cooling_model(ringing_resolution=)``).
     negligible_as : {'unknown', 'drop'}
         Couplings whose sign the nominal sensitivities cannot fix: kept with an
         unknown sign, or dropped (``cooling_model(negligible_as=)``).
@@ -276,6 +280,7 @@ class Assumptions:
     """
 
     jump_resolution: float | None = JUMP_RESOLUTION
+    ringing_resolution: float | None = MEDIAN_REACH
     negligible_as: str = "unknown"
     development_time: float = DEVELOPMENT_TIME
     suspend_settled: bool = True
@@ -284,6 +289,7 @@ class Assumptions:
     def model(self, **options: Any) -> TemporalCausalGraph:
         """The cooling model under these assumptions (other options passed through)."""
         return cooling_model(jump_resolution=self.jump_resolution,
+                             ringing_resolution=self.ringing_resolution,
                              negligible_as=self.negligible_as, **options)
 
     def engine(self, tcg: TemporalCausalGraph, **options: Any) -> Transcend:
@@ -308,7 +314,8 @@ class Assumptions:
 ROBUST = Assumptions()
 #: The paper's: abrupt faults, every coupling sign trusted, suspension only on the
 #: compensatory, inverse and reverse responses.
-PAPER = Assumptions(jump_resolution=None, negligible_as="drop", development_time=0.0,
+PAPER = Assumptions(jump_resolution=None, ringing_resolution=None, negligible_as="drop",
+                    development_time=0.0,
                     suspend_settled=False, reference_correction=False)
 
 
@@ -346,7 +353,10 @@ def diagnose_recording(recording: Recording | str | os.PathLike[str] | pd.DataFr
     identify : bool, default True
         Fit every final candidate's fault parameter to the recording after
         refinement (:func:`identify_candidates`; ``result.identification``,
-        docs/identification.md); about a second per recording.
+        docs/identification.md); about a second per recording.  If the cooling
+        model cannot be calibrated to the recording's nominal levels (its plant is
+        too far from the model's), a RuntimeWarning says so and
+        ``result.identification`` stays empty: the diagnosis is kept.
 
     Returns
     -------
@@ -356,8 +366,7 @@ def diagnose_recording(recording: Recording | str | os.PathLike[str] | pd.DataFr
     ------
     ValueError
         Bad input (see :func:`load_recording`); with ``identify``, also a
-        recording that ends less than 1 s after the first alarm or whose
-        nominal levels the cooling model cannot be calibrated to.
+        recording that ends less than 1 s after the first alarm.
 
     See Also
     --------
@@ -390,7 +399,12 @@ def diagnose_recording(recording: Recording | str | os.PathLike[str] | pd.DataFr
                        suspend_settled=a.suspend_settled)
     result = engine.diagnose(trace)
     if identify and result.candidates:
-        result = replace(result, identification=identify_candidates(rec, result, trace, tcg))
+        try:
+            ident = identify_candidates(rec, result, trace, tcg)
+        except CalibrationError as exc:  # the diagnosis stands; only the fit is impossible
+            warnings.warn(f"identification skipped: {exc}", RuntimeWarning, stacklevel=2)
+            ident = []
+        result = replace(result, identification=ident)
     return PipelineRun(rec, trace, result, cfg)
 
 

@@ -16,6 +16,9 @@ LIPN-97 Sec. 5.1; DX-97 Sec. 2.1):
 * observed-normal measurements do **not** stop the search (the signal may
   deviate below the detection threshold);
 * ``max_integrations`` optionally cuts paths with more dt edges (DX-97 used 2);
+* a parameter marked unresolved (its effect's direction cannot be observed,
+  :meth:`~transcend_lab.model.tcg.TemporalCausalGraph.mark_unresolved`) is
+  implicated in both directions;
 * an edge of unknown sign (a coupling whose sign the nominal sensitivities
   cannot fix, :meth:`~transcend_lab.model.tcg.TemporalCausalGraph.mark_unknown_sign`)
   can carry a deviation of either sign: every fault upstream of its tail is
@@ -37,7 +40,7 @@ from __future__ import annotations
 
 import heapq
 
-from ..core.symbols import Fault, Sym
+from ..core.symbols import UNKNOWN_CODE, Fault, Sym
 from ..model.tcg import TemporalCausalGraph
 
 __all__ = ["generate_hypotheses", "backward_labels"]
@@ -98,6 +101,12 @@ def _search(tcg: TemporalCausalGraph, m: str, s: int, max_integrations: int | No
     return labels
 
 
+def _directions(label: int, effect: int) -> tuple[int, ...]:
+    """The fault directions that explain ``label`` through ``effect``: both for an
+    unresolved parameter (effect unknown)."""
+    return (1, -1) if effect == UNKNOWN_CODE else (label * effect,)
+
+
 def generate_hypotheses(tcg: TemporalCausalGraph, measurement: str, deviation: str | Sym,
                         max_integrations: int | None = None) -> set[Fault]:
     """Faults that can explain ``measurement`` deviating with sign ``deviation``.
@@ -142,7 +151,8 @@ def generate_hypotheses(tcg: TemporalCausalGraph, measurement: str, deviation: s
     """
     labels = backward_labels(tcg, measurement, deviation, max_integrations)
     table = tcg.node_injection_table()
-    found = {(p, lab[0] * eff) for node, lab in labels.items() for p, eff in table.get(node, ())}
+    found = {(p, sign) for node, lab in labels.items() for p, eff in table.get(node, ())
+             for sign in _directions(lab[0], eff)}
     for u, v, d in tcg.graph.edges(data=True):  # unknown sign: either direction explains v
         if not d.get("unknown") or v not in labels:
             continue
@@ -153,6 +163,6 @@ def generate_hypotheses(tcg: TemporalCausalGraph, measurement: str, deviation: s
             found |= {(d["param"], 1), (d["param"], -1)}
         for sign in (1, -1):
             sub = _search(tcg, u, sign, max_integrations, nd)
-            found |= {(p, lab[0] * eff) for node, lab in sub.items()
-                      for p, eff in table.get(node, ())}
+            found |= {(p, sign) for node, lab in sub.items()
+                      for p, eff in table.get(node, ()) for sign in _directions(lab[0], eff)}
     return {Fault(p, Sym.PLUS if s > 0 else Sym.MINUS) for p, s in found}

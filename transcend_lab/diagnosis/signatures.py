@@ -74,7 +74,7 @@ def propagate(tcg: TemporalCausalGraph, fault: Fault | str, order: int = 3,
     g = tcg.graph
     inj: dict[str, int] = {}
     for node, eff in tcg.injections(f.param):
-        inj[node] = sign_add(inj.get(node, 0), eff * f.sign)
+        inj[node] = sign_add(inj.get(node, 0), sign_mul(eff, f.sign))
     reach: set[str] = set(inj)
     for n in list(inj):
         reach |= nx.descendants(g, n)

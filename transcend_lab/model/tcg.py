@@ -53,7 +53,9 @@ class Edge(NamedTuple):
 @dataclass(frozen=True)
 class Injection:
     """Where an abrupt change of ``param`` acts: ``node`` moves with sign ``effect``
-    (for an increase of the parameter) at order 0."""
+    (for an increase of the parameter) at order 0; ``effect`` is
+    :data:`~transcend_lab.core.symbols.UNKNOWN_CODE` for a parameter marked
+    unresolved (:meth:`TemporalCausalGraph.mark_unresolved`)."""
 
     param: str
     node: str
@@ -207,7 +209,7 @@ class TemporalCausalGraph:
                      tuple((u, v, d.get("gain"), d.get("integrating"), d.get("param"),
                             d.get("effect"), d.get("unknown", False), d.get("quick", False))
                            for u, v, d in g.edges(data=True)),
-                     tuple(self._node_params)))
+                     tuple(self._node_params), self.unresolved_params()))
 
     def _cached(self, name: str, build: Callable[[], Any]) -> Any:
         """``build()``, computed once per state of the graph (see :meth:`_key`)."""
@@ -231,6 +233,31 @@ class TemporalCausalGraph:
         if not self.graph.has_edge(u, v):
             raise ValueError(f"edge {u!r} -> {v!r}: not in the graph")
         self.graph.edges[u, v]["unknown"] = True
+
+    def mark_unresolved(self, params: Iterable[str]) -> None:
+        """Declare the direction of each parameter's effect unresolved by the measurements.
+
+        For a parameter whose change shows only as a transient the sampled and
+        filtered signals cannot follow (e.g. an inertance whose ringing with a
+        compliance declared fast is shorter than the median filter's reach),
+        the model cannot say which way the measurements move.  Its injections
+        then carry :data:`~transcend_lab.core.symbols.UNKNOWN_CODE`: forward
+        propagation gives ``'.'`` wherever it acts (never refuting), and the
+        backward search implicates it in both directions.
+
+        >>> t = TemporalCausalGraph.from_edges([('e', 'f', 1, True, 'I', -1)], ['f'])
+        >>> t.mark_unresolved(['I']); t.injections('I'), t.unresolved_params()
+        ((('f', 2),), ('I',))
+        """
+        names = set(params)
+        unknown = names - set(self.params())
+        if unknown:
+            raise ValueError(f"params: not parameters of this graph: {sorted(unknown)}")
+        self.graph.graph["unresolved"] = tuple(sorted(names | set(self.unresolved_params())))
+
+    def unresolved_params(self) -> tuple[str, ...]:
+        """The parameters marked unresolved (:meth:`mark_unresolved`), sorted."""
+        return tuple(self.graph.graph.get("unresolved", ()))
 
     def mark_quick(self, elements: Iterable[str]) -> list[tuple[str, str]]:
         """Declare storage elements *quick*: resolved by the samples, but faster than
@@ -283,14 +310,21 @@ class TemporalCausalGraph:
 
     def params(self) -> list[str]:
         """Sorted parameter names."""
-        return sorted({i.param for i in self.all_injections()})
+        return sorted({i.param for i in self._injections()})
+
+    def _injections(self) -> tuple[Injection, ...]:
+        return tuple([Injection(d["param"], v, d["effect"], (u, v))
+                      for u, v, d in self.graph.edges(data=True) if d["param"] is not None]
+                     + self._node_params)
 
     def all_injections(self) -> list[Injection]:
-        """Every place a parameter acts (edge parameters, then node parameters); cached."""
-        return list(self._cached("injections", lambda: tuple(
-            [Injection(d["param"], v, d["effect"], (u, v))
-             for u, v, d in self.graph.edges(data=True) if d["param"] is not None]
-            + self._node_params)))
+        """Every place a parameter acts (edge parameters, then node parameters), the
+        effect of an unresolved parameter unknown (:meth:`mark_unresolved`); cached."""
+        def build() -> tuple[Injection, ...]:
+            unresolved = set(self.unresolved_params())
+            return tuple(Injection(i.param, i.node, UNKNOWN_CODE, i.edge)
+                         if i.param in unresolved else i for i in self._injections())
+        return list(self._cached("injections", build))
 
     def _table(self, key: str) -> dict[str, tuple[tuple[str, int], ...]]:
         def build() -> dict[str, tuple[tuple[str, int], ...]]:

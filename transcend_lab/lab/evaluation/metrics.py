@@ -146,6 +146,7 @@ def _block(runs: pd.DataFrame) -> dict[str, Any]:
     out: dict[str, Any] = {
         "runs": int(len(runs)),
         "errors": int((runs["status"] == "error").sum()),
+        "not_applicable": int((runs["status"] == "n/a").sum()),
         "nominal_runs": int(len(nominal)),
         "faulty_runs": int(len(faulty)),
         "detected_faulty_runs": int(len(tp)),
@@ -164,7 +165,9 @@ def _block(runs: pd.DataFrame) -> dict[str, Any]:
         "mean_wall_time_s": _mean(runs["wall_time_s"]),
     }
     if "top_fault" in runs and runs["top_fault"].notna().any():
-        ident = tp[tp["top_fault"].notna()]
+        # over the runs whose true fault survived refinement (identification can
+        # only rank what refinement kept)
+        ident = covered[covered["top_fault"].notna() & _bool(covered["kept"])]
         out["top1_rate"] = _rate((ident["top_fault"] == ident["fault"]).sum(), len(ident))
         est = pd.to_numeric(ident["size_estimate"], errors="coerce")
         size = pd.to_numeric(ident["size"], errors="coerce")
@@ -237,12 +240,15 @@ def lost_summary(runs: pd.DataFrame) -> dict[str, dict[str, int]]:
     return {k: dict(sorted(v.items(), key=lambda kv: -kv[1])) for k, v in out.items()}
 
 
-def error_summary(runs: pd.DataFrame) -> dict[str, dict[str, int]]:
-    """Runs that raised, by scenario and message (``{scenario: {message: n}}``)."""
-    err = runs[runs["status"] == "error"]
+def error_summary(runs: pd.DataFrame, status: str = "error") -> dict[str, dict[str, int]]:
+    """Runs that raised (or, ``status='n/a'``, that were not applicable), by scenario
+    and message (``{scenario: {message: n}}``)."""
+    err = runs[runs["status"] == status]
     out: dict[str, dict[str, int]] = {}
-    for (sc, stage, msg), g in err.groupby(["scenario", "error_stage", "error"], sort=False):
-        out.setdefault(str(sc), {})[f"{stage}: {msg}"] = int(len(g))
+    for (sc, stage, msg), g in err.groupby(["scenario", "error_stage", "error"], sort=False,
+                                           dropna=False):
+        key = msg if pd.isna(stage) else f"{stage}: {msg}"
+        out.setdefault(str(sc), {})[key] = int(len(g))
     return out
 
 
@@ -288,9 +294,11 @@ def summarize(runs: pd.DataFrame) -> dict[str, Any]:
     ``utility`` and the other numbers of the per-scenario block, then
     ``per_scenario`` (the same block for each scenario), ``confusion``
     (:func:`confusion`), ``lost`` (:func:`lost_summary`), ``errors_by_scenario``
-    (:func:`error_summary`); with fault identification also ``top1_rate``,
-    ``median_size_error`` and ``interval_coverage``.  Rates are fractions in
-    [0, 1], None where nothing was counted.
+    (:func:`error_summary`), ``not_applicable_by_scenario`` (the runs whose fault
+    this plant cannot have, ``error_summary(runs, 'n/a')``); with fault
+    identification also ``top1_rate``, ``median_size_error`` and
+    ``interval_coverage``.  Rates are fractions in [0, 1], None where nothing was
+    counted.
 
     Examples
     --------
@@ -321,12 +329,14 @@ def summarize(runs: pd.DataFrame) -> dict[str, Any]:
         out["lost"] = lost_summary(runs)
     if "error" in runs:
         out["errors_by_scenario"] = error_summary(runs)
+        out["not_applicable_by_scenario"] = error_summary(runs, "n/a")
     return _clean(out)
 
 
 #: Columns of :func:`scenario_table`: (metrics key, column title).
 TABLE_COLUMNS: tuple[tuple[str, str], ...] = (
-    ("runs", "runs"), ("errors", "errors"), ("true_fault_kept_rate", "kept"),
+    ("runs", "runs"), ("errors", "errors"), ("not_applicable", "n/a"),
+    ("true_fault_kept_rate", "kept"),
     ("false_positive_rate", "FP"), ("false_negative_rate", "FN"),
     ("mean_candidates", "set size"), ("exact_rate", "exact"),
     ("mean_detection_time_s", "t_det [s]"), ("mean_isolation_time_s", "t_iso [s]"),
@@ -336,7 +346,7 @@ TABLE_COLUMNS: tuple[tuple[str, str], ...] = (
 def scenario_table(metrics: dict[str, Any]) -> pd.DataFrame:
     """The per-scenario table of a study (one row per scenario and one ``overall``).
 
-    Columns: runs, errors, kept (true fault kept in the detected runs of a modelled
+    Columns: runs, errors, n/a, kept (true fault kept in the detected runs of a modelled
     fault), FP, FN, set size, exact, t_det [s], t_iso [s], utility.
 
     >>> m = {'per_scenario': {'nominal': {'runs': 3, 'false_positive_rate': 0.0}},

@@ -20,7 +20,7 @@ Examples
 >>> from transcend_lab.lab.evaluation.grid import RunSpec
 >>> row = run_one(RunSpec(0, 'large_leak', 1.0, 1.0, 0, 0, 0.0, duration=30.0))
 >>> row['status'], row['outcome'], row['kept'], row['candidates']
-('ok', 'TP', True, 'Irad_out+ Rhose_up- Rleak- Rrad+')
+('ok', 'TP', True, 'Irad_out+ Irad_out- Rhose_up- Rleak- Rrad+')
 >>> bad = run_one(RunSpec(1, 'nominal', None, 1.0, 0, 0, 0.0, duration=-1.0))
 >>> bad['status'], bad['error_stage'], bad['error'].startswith('ValueError: duration')
 ('error', 'simulate', True)
@@ -49,7 +49,8 @@ from ...systems.cooling.testbed.scenarios import fault_free_window, scaled_size
 from .grid import RunSpec
 from .metrics import classification_error, utility
 
-__all__ = ["run_one", "run_batch", "refutation_rule", "RULES", "fault_size", "COLUMNS"]
+__all__ = ["run_one", "run_batch", "refutation_rule", "RULES", "fault_size", "COLUMNS",
+           "not_applicable", "NOT_IDENTIFIED"]
 
 #: The refuting rules (docs/evaluation.md section 4), plus ``'not-generated'``: hypothesis
 #: generation at the first alarm did not produce the true fault.
@@ -76,6 +77,11 @@ COLUMNS: tuple[str, ...] = (
     "kept", "exact", "classification_error", "utility", "final_step", "lost_step",
     "lost_time", "lost_signal", "lost_symbol", "lost_rule", "lost_reason", "top_fault",
     "size_estimate", "size_lo", "size_hi", "wall_time_s")
+
+
+#: ``top_fault`` of a detected run whose candidates could not be fitted (the plant
+#: model cannot be calibrated to the recording's nominal levels).
+NOT_IDENTIFIED = "(not identified)"
 
 
 def refutation_rule(refutation: Any) -> str:
@@ -128,6 +134,28 @@ def fault_size(scenario: str, factor: float, plant: dict[str, float]) -> float:
     # "stuck closed" is the bleed hole alone: this plant's own x_min
     target = p.x_min if sc.size <= PlantParams().x_min else sc.size
     return float(min(max(x0 + (target - x0) * factor, p.x_min), 1.0))
+
+
+def not_applicable(scenario: str, size: float, x0: float) -> str | None:
+    """Why ``scenario`` at ``size`` cannot be injected in a plant whose opening is ``x0``.
+
+    A drawn plant whose thermostat is saturated (fully open, ``x0 = 1``, or at its
+    bleed hole, ``x0 = x_min``) has nothing left to stick in that direction: the
+    fault leaves the plant unchanged.  Such a run is not a fault run; it is recorded
+    with ``status`` 'n/a' and this reason, and every rate leaves it out.  None for
+    every other scenario and size.
+
+    >>> not_applicable('thermostat_stuck_open', 1.0, 1.0)
+    'thermostat already at x = 1.000: a stuck opening of 1.000 changes nothing'
+    >>> not_applicable('thermostat_stuck_open', 0.8, 0.255) is None
+    True
+    """
+    sc = SCENARIOS[scenario]
+    if sc.fault is None or FAULT_PARAMETERS[Fault.parse(sc.fault).param].field != "x_stuck":
+        return None
+    if abs(size - x0) > 1e-9 * max(1.0, abs(x0)):
+        return None
+    return f"thermostat already at x = {x0:.3f}: a stuck opening of {size:.3f} changes nothing"
 
 
 @lru_cache(maxsize=4)
@@ -222,13 +250,14 @@ def run_one(spec: RunSpec, model: TemporalCausalGraph | None = None,
     Returns
     -------
     dict
-        ``status`` 'ok' or 'error' (then ``error_stage`` 'simulate' or 'diagnose' and
-        ``error`` the exception's type and message on one line); ``x0`` the drawn plant's
-        regulated thermostat opening (1 or ``x_min``: saturated); ``outcome`` 'TP' (detected
-        after the fault), 'FP' (an alarm before the fault, or any alarm in a nominal
-        run), 'FN' (a fault never detected) or 'TN'; times in s from the fault's
-        start; ``candidates`` space-separated; ``lost_*`` where a detected run lost
-        its true fault.
+        ``status`` 'ok', 'error' (then ``error_stage`` 'simulate' or 'diagnose' and
+        ``error`` the exception's type and message on one line) or 'n/a' (the fault
+        cannot be injected in this plant, :func:`not_applicable`; ``error`` says why);
+        ``x0`` the drawn plant's regulated thermostat opening (1 or ``x_min``:
+        saturated); ``outcome`` 'TP' (detected after the fault), 'FP' (an alarm before
+        the fault, or any alarm in a nominal run), 'FN' (a fault never detected) or
+        'TN'; times in s from the fault's start; ``candidates`` space-separated;
+        ``lost_*`` where a detected run lost its true fault.
     """
     t0 = time.perf_counter()
     row = _empty_row(spec)
@@ -243,6 +272,10 @@ def run_one(spec: RunSpec, model: TemporalCausalGraph | None = None,
         if sc.fault is not None:
             kw["fault_size"] = fault_size(spec.scenario, float(spec.size_factor), plant)
             row["size"] = kw["fault_size"]
+            reason = not_applicable(spec.scenario, kw["fault_size"], row["x0"])
+            if reason is not None:
+                row.update(status="n/a", error=reason, wall_time_s=time.perf_counter() - t0)
+                return row
         rec = simulate(spec.scenario, seed=spec.noise_seed, **kw)
         if sc.fault is not None:
             row["effect_snr"] = _effect_snr(spec, kw)
@@ -295,6 +328,8 @@ def run_one(spec: RunSpec, model: TemporalCausalGraph | None = None,
         if row["covered"] and not row["kept"]:
             _record_loss(row, res, true)
     _record_identification(row, res)
+    if identify and row["outcome"] == "TP" and cands and row["top_fault"] is None:
+        row["top_fault"] = NOT_IDENTIFIED  # counted as a miss of the top-1 rate
     row["wall_time_s"] = time.perf_counter() - t0
     return row
 

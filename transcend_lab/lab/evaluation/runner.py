@@ -451,14 +451,15 @@ def format_summary(metrics: dict[str, Any]) -> str:
 
     Rates as fractions, times in s after the fault starts; '-' where nothing was
     counted (e.g. no kept rate for the nominal scenario).  Followed by the lost runs
-    by scenario and rule@signal, and the runs that raised.
+    by scenario and rule@signal, the runs that raised and the runs whose fault the
+    drawn plant cannot have (column n/a).
     """
     table = scenario_table(metrics)
 
     def cell(v: Any, col: str) -> str:
         if v is None or (isinstance(v, float) and v != v):
             return "-"
-        if col in ("runs", "errors"):
+        if col in ("runs", "errors", "n/a"):
             return str(int(v))
         return f"{v:.3f}" if col in ("kept", "FP", "FN", "exact", "utility") else f"{v:.2f}"
 
@@ -476,6 +477,13 @@ def format_summary(metrics: dict[str, Any]) -> str:
     if errors:
         lines.append(f"runs that raised: {metrics.get('errors', 0)}")
         for sc, msgs in errors.items():
+            for msg, n in msgs.items():
+                lines.append(f"  {sc}: {n} x {msg}")
+    na = metrics.get("not_applicable_by_scenario") or {}
+    if na:
+        lines.append(f"runs not applicable (left out of every rate): "
+                     f"{metrics.get('not_applicable', 0)}")
+        for sc, msgs in na.items():
             for msg, n in msgs.items():
                 lines.append(f"  {sc}: {n} x {msg}")
     return "\n".join(lines)

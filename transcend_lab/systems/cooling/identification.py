@@ -40,8 +40,8 @@ Examples
 >>> run = diagnose_recording(tl.testbed.simulate('large_leak', seed=0, duration=20.0),
 ...                          identify=False)
 >>> ident = identify(run.recording, run.result, trace=run.trace)
->>> [(e['fault'], e['rejected']) for e in ident]  # the robust assumptions' four candidates
-[('Rleak-', False), ('Rrad+', True), ('Irad_out+', True), ('Rhose_up-', True)]
+>>> [(e['fault'], e['rejected']) for e in ident]  # the robust assumptions' five candidates
+[('Rleak-', False), ('Rrad+', True), ('Irad_out+', True), ('Rhose_up-', True), ('Irad_out-', True)]
 >>> round(ident[0]['diameter_mm'], 1)
 8.0
 """
@@ -65,7 +65,8 @@ from .testbed.plant import outputs as _outputs
 from .testbed.plant import rhs, steady_state
 from .testbed.sensors import first_order_lag
 
-__all__ = ["Calibration", "FaultModel", "fault_model", "calibrate", "orifice_diameter_mm",
+__all__ = ["CalibrationError", "Calibration", "FaultModel", "fault_model", "calibrate",
+           "orifice_diameter_mm",
            "leak_resistance", "identify", "candidate_fit", "CandidateFit", "perturbed_params",
            "plant_response", "fitted_prediction", "cost_profile",
            "SIGNALS", "WINDOW", "DRAWS", "MODEL_UNCERTAINTY", "TEMPERATURE_UNCERTAINTY",
@@ -148,6 +149,15 @@ def orifice_diameter_mm(area: float, cd: float = CD_ORIFICE) -> float:
     if area < 0:
         raise ValueError(f"area: expected >= 0, got {area}")
     return 1e3 * math.sqrt(4.0 * area / (cd * math.pi))
+
+
+class CalibrationError(ValueError):
+    """The plant model cannot be brought to a recording's nominal levels (its plant is
+    too far from the model's for the calibrated knobs, docs/identification.md section 3).
+
+    A ValueError, so that :func:`identify` keeps its documented errors; the pipeline
+    catches it, warns and leaves the diagnosis without identification.
+    """
 
 
 @dataclass(frozen=True)
@@ -431,7 +441,7 @@ def _solve_levels(base: PlantParams, target: np.ndarray, tol: np.ndarray,
     miss = np.abs(_level_vector(o) - target) / tol
     if not np.all(miss[:2] <= 10.0):
         worst = LEVELS[int(np.argmax(miss[:2]))]
-        raise ValueError(f"{name}: calibration failed: the model cannot reach the nominal "
+        raise CalibrationError(f"{name}: calibration failed: the model cannot reach the nominal "
                          f"levels (mean P {target[0]:.2f} kPa, T2 {target[1]:.2f} degC, "
                          f"T2-T1 {target[2]:.3f} K; worst {worst})")
     return p, y, o

@@ -86,11 +86,15 @@ Examples
 
 from __future__ import annotations
 
+import math
 from collections.abc import Iterable
 from functools import lru_cache
 
+import numpy as np
+
 from ...model.bondgraph import BondGraph
 from ...model.tcg import TemporalCausalGraph
+from ...monitor.config import MonitorConfig
 from .constants import FAULT_PARAMETERS, PAPER_FAULTS, SAMPLE_TIME, SENSORS, PlantParams
 from .testbed.plant import steady_state
 
@@ -98,7 +102,8 @@ __all__ = ["cooling_bond_graph", "cooling_model", "time_constants", "coupling_de
            "TIME_CONSTANTS", "FAULT_PARAMETERS", "SAMPLE_TIME", "PAPER_FAULTS",
            "COUPLING_DELTA_T", "NEGLIGIBLE_DELTA_T", "NEGLIGIBLE_COUPLINGS", "HYDRAULIC",
            "THERMAL", "COUPLINGS", "JUMP_RESOLUTION", "NEGLIGIBLE_PRESSURE_DROP",
-           "upper_hose_drop"]
+           "upper_hose_drop", "ringing_half_periods", "RINGING_HALF_PERIODS",
+           "MEDIAN_REACH"]
 
 
 # --------------------------------------------------------------------------- numbers
@@ -147,6 +152,36 @@ def time_constants(params: PlantParams | None = None) -> dict[str, float]:
     }
 
 
+def ringing_half_periods(params: PlantParams | None = None) -> dict[str, float]:
+    """Half-period [s] of the lower-hose ringing, for each inertance that rings in it.
+
+    The lower hose's compliance ``C_lh`` joins the radiator outflow inertance
+    ``I_ro`` and the engine branch's ``I_e`` (docs/cooling_model.md section 2.3).
+    Linearised at the plant's operating point, with the incremental resistances of
+    :func:`time_constants` (``2 k_rad Q`` and ``R_E``), the three states
+    ``(Q_ro, Q_e, p2)`` have one complex pair of eigenvalues ``-a +/- i w``: an
+    under-damped mode of half-period ``pi / w``.  A change of either inertance
+    (momentum conserved) shows at P1 and P2 as this ringing only; an inertance
+    stores no coolant, so no steady state moves.  Empty if the mode is not
+    under-damped.
+
+    >>> {k: round(v * 1e3, 1) for k, v in ringing_half_periods().items()}
+    {'Irad_out': 35.0, 'Ipump': 35.0}
+    """
+    p = PlantParams() if params is None else params
+    op = _operating_point(p)
+    q, x = op["Q_e"], op["x"]
+    r_e = 2.0 * (p.k_hlo + p.k_block + p.k_th_open / (x * x) + p.k_uh) * q + p.s_pump * p.R_pump
+    r_ro = 2.0 * p.k_rad * q
+    a = np.array([[-r_ro / p.I_ro, 0.0, -1.0 / p.I_ro],
+                  [0.0, -r_e / p.I_e, 1.0 / p.I_e],
+                  [1.0 / p.C_lh, -1.0 / p.C_lh, 0.0]])
+    w = float(np.max(np.linalg.eigvals(a).imag))
+    if w <= 0.0:
+        return {}
+    return {"Irad_out": math.pi / w, "Ipump": math.pi / w}
+
+
 def coupling_delta_t(params: PlantParams | None = None) -> dict[tuple[str, str], float]:
     """Temperature difference [K] that sets the gain ``rho cp dT`` of each flow -> advection edge.
 
@@ -167,6 +202,9 @@ def coupling_delta_t(params: PlantParams | None = None) -> dict[tuple[str, str],
 #: Storage-element time constants [s] at the nominal operating point (:func:`time_constants`).
 TIME_CONSTANTS: dict[str, float] = time_constants()
 
+#: :func:`ringing_half_periods` of the nominal plant [s].
+RINGING_HALF_PERIODS: dict[str, float] = ringing_half_periods()
+
 #: :func:`coupling_delta_t` of the nominal plant.
 COUPLING_DELTA_T: dict[tuple[str, str], float] = coupling_delta_t()
 
@@ -174,6 +212,13 @@ COUPLING_DELTA_T: dict[tuple[str, str], float] = coupling_delta_t()
 #: diagnosis step (Manders et al. 2000, Sec. IV: the '?' test is "designed to detect a
 #: discontinuous change within one TRANSCEND step") cannot be told from a jump.
 JUMP_RESOLUTION: float = 1.0
+
+#: Shortest excursion [s] the monitor's default median filter passes at every
+#: sampling phase: a lobe must hold (m + 1) / 2 = 3 of the m = 5 samples,
+#: 3 x 20 ms (docs/signals.md section 3).  A ringing whose half-period is shorter
+#: can lose its first lobe in the filter, and the sign of what remains depends on
+#: the sampling phase.
+MEDIAN_REACH: float = (MonitorConfig.median_length + 1) // 2 * SAMPLE_TIME
 
 #: Bound (K) on |dT| below which a flow -> advection coupling is negligible.
 #: Through such an edge a flow change dQ moves the downstream temperature by at
@@ -399,7 +444,8 @@ def cooling_model(fast: str | Iterable[str] = "auto", lag: bool = True,
                   sample_time: float = SAMPLE_TIME,
                   negligible: str | Iterable[tuple[str, str]] = "auto",
                   negligible_as: str = "drop",
-                  jump_resolution: float | None = None) -> TemporalCausalGraph:
+                  jump_resolution: float | None = None,
+                  ringing_resolution: float | None = None) -> TemporalCausalGraph:
     """The TCG of the cooling system's diagnosis model, measurements T1 T2 P1 P2.
 
     **Default fault set: the paper's components.**  Manders et al. (2000,
@@ -483,6 +529,16 @@ def cooling_model(fast: str | Iterable[str] = "auto", lag: bool = True,
         is Irad_out (94 ms) and the thermostat housing Cth (0.57 s).  Without it a
         radiator clog that develops within a second or two is refuted by its own
         '?' on P2.  None (the paper's model) turns it off.
+    ringing_resolution : float or None, default None
+        Inertances whose change shows only as a ringing of half-period below this
+        (s; :data:`MEDIAN_REACH` = 60 ms in the robust assumptions) are marked
+        *unresolved* (:meth:`~transcend_lab.model.tcg.TemporalCausalGraph.mark_unresolved`):
+        the direction of their effect is unknown.  With the nominal plant this is
+        Irad_out: its step rings the lower hose with a half-period of 35 ms
+        (:func:`ringing_half_periods`), the 5-point median filter can remove the
+        first lobe, and the sign of the first alarm then depends on the sampling
+        phase (docs/cooling_model.md section 10).  None (the paper's model) keeps
+        the model's signs.
     negligible_as : {'drop', 'unknown'}
         ``'drop'`` (default, the paper's model): leave the negligible couplings
         out; ``'unknown'`` (the pipeline's robust assumptions): keep them with an
@@ -538,6 +594,9 @@ def cooling_model(fast: str | Iterable[str] = "auto", lag: bool = True,
     if jump_resolution is not None and not jump_resolution > 0:
         raise ValueError(f"jump_resolution: expected None or a positive number of seconds, "
                          f"got {jump_resolution!r}")
+    if ringing_resolution is not None and not ringing_resolution > 0:
+        raise ValueError(f"ringing_resolution: expected None or a positive number of seconds, "
+                         f"got {ringing_resolution!r}")
     quick = [] if jump_resolution is None else [
         k for k, tau in TIME_CONSTANTS.items() if k not in fast and tau < jump_resolution]
     if negligible_as == "drop":
@@ -556,6 +615,10 @@ def cooling_model(fast: str | Iterable[str] = "auto", lag: bool = True,
             tcg.mark_unknown_sign(var, head)
     tcg.mark_quick([k for k in quick
                     if any(d.get("element") == k for _, _, d in tcg.graph.edges(data=True))])
+    if ringing_resolution is not None:
+        params = set(tcg.params())
+        tcg.mark_unresolved([k for k, half in RINGING_HALF_PERIODS.items()
+                             if k in params and half < ringing_resolution])
     if negligible_as == "unknown" and upper_hose_drop() < NEGLIGIBLE_PRESSURE_DROP:
         for flow in ("Q_e", "Q_ro", "Q_uh"):  # flow -> P1 only through the upper hose
             if tcg.graph.has_edge(flow, "P1"):
