@@ -43,6 +43,7 @@ from ...core.symbols import Fault
 from ...model.tcg import TemporalCausalGraph
 from ...monitor import MonitorConfig
 from ...pipeline import Assumptions, diagnose_recording
+from ...signals.median import median_filter
 from ...systems.cooling.constants import FAULT_PARAMETERS, SENSORS, PlantParams
 from ...systems.cooling.testbed import SCENARIOS, simulate, steady_state
 from ...systems.cooling.testbed.scenarios import fault_free_window, scaled_size
@@ -203,8 +204,11 @@ def _effect_snr(spec: RunSpec, kw: dict[str, Any]) -> float:
     """Largest noise-free deviation of a sensor after the fault, in its noise sigmas.
 
     The run's own plant and fault, simulated without noise (the plant trajectory is
-    the testbed's cached one); each sensor's deviation from its reading at the fault
-    time, over the run, divided by ``noise x sigma`` of that sensor.  Below about
+    the testbed's cached one) and passed through the monitor's median filter (so a
+    transient shorter than the filter's reach, such as the inertance ringing of
+    docs/cooling_model.md section 10, counts as what the monitor can see of it);
+    each sensor's deviation from its reading at the fault time, over the run,
+    divided by ``noise x sigma`` of that sensor.  Below about
     0.5 (the monitor's smallest detectable shift for the default GLR window) an
     alarm cannot be the fault's doing.
     """
@@ -215,7 +219,7 @@ def _effect_snr(spec: RunSpec, kw: dict[str, Any]) -> float:
     for spec_s in SENSORS:
         if spec_s.name not in clean.frame:
             continue
-        y = clean.frame[spec_s.name].to_numpy()
+        y = median_filter(clean.frame[spec_s.name].to_numpy(), MonitorConfig.median_length)
         best = max(best, float(np.max(np.abs(y[k:] - y[k]))) / (spec.noise * spec_s.sigma))
     return best
 
