@@ -1,0 +1,376 @@
+"""The least squares of one candidate: its residuals, the starting search, the fit.
+
+:class:`_Problem` holds a candidate's residuals as a function of its size,
+ramp, gauge and onset; :func:`candidate_fit` starts from a search over the
+allowed sizes and ramps, then runs the trust-region fit
+(docs/identification.md section 4).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, replace
+
+import numpy as np
+from scipy.optimize import minimize_scalar
+
+from ....diagnosis import identification as gid
+from ..constants import PlantParams
+from ..testbed.plant import outputs as _outputs
+from .calibration import Calibration, _steady_near
+from .fault_models import FaultModel
+from .response import _response
+from .settings import (
+    _ONSET_GRID,
+    _ONSET_LOCAL,
+    _ONSET_WALL,
+    _RAMP0,
+    _WALL,
+    FTOL,
+    MODEL_UNCERTAINTY,
+    SIGNALS,
+    START_GAUGES,
+    START_ITER,
+    START_RAMPS,
+)
+from .window import _Data
+
+__all__ = ["CandidateFit", "candidate_fit", "start_cost", "GAUGE_PRIOR"]
+
+
+@dataclass(frozen=True)
+class CandidateFit:
+    """The fit of one candidate (what :func:`identify` reports, before ranking).
+
+    Attributes
+    ----------
+    model : FaultModel
+    fit : FitResult
+        Parameters ``size`` (internal coordinate), ``ramp`` (if ramped) and
+        ``onset``.
+    size : float
+        The estimate in ``model.size_unit``.
+    ramp, onset : float
+        [s].
+    prediction : ndarray
+        (signals, samples) of the best fit.
+    """
+
+    model: FaultModel
+    fit: gid.FitResult
+    size: float
+    ramp: float
+    onset: float
+    prediction: np.ndarray
+    sims: int
+    gauge: float = 0.0
+    p_atm: float = math.nan
+    dshift: float = 0.0          # d(size coordinate) / d(gauge) at the estimate
+    theta: float = math.nan      # the size coordinate of ``size``
+
+    @property
+    def parameters(self) -> int:
+        return len(self.fit.x)
+
+
+#: Prior spread of the fitted atmospheric-pressure factor of a leak candidate (log):
+#: +-20 % uniform has a standard deviation of 0.115.
+GAUGE_PRIOR: float = 0.115
+
+
+class _Problem:
+    """Residuals of one candidate as a function of its fitted parameters.
+
+    The vector is (size, [ramp], [gauge], onset): ``ramp`` for faults that can
+    ramp, ``gauge`` (the log factor on the atmospheric pressure, with a prior
+    residual ``gauge / GAUGE_PRIOR``) for leaks, whose outflow and air-pocket
+    compliance both depend on the gauge pressure (docs/identification.md
+    section 4), and the onset relative to the start of its range.
+    """
+
+    def __init__(self, cal: Calibration, fm: FaultModel, data: _Data,
+                 params: PlantParams | None = None, state: np.ndarray | None = None,
+                 opening: float | None = None) -> None:
+        self.cal, self.fm, self.data = cal, fm, data
+        self.params = cal.params if params is None else params
+        self.state = cal.state if state is None else state
+        self.opening = cal.opening if opening is None else opening
+        self.duration = data.window[1] - data.onset[0] + 2 * data.h
+        self.gauge = fm.kind == "leak"
+        self.cache: dict[tuple[float, ...], tuple[np.ndarray, np.ndarray]] = {}
+        self.plants: dict[float, tuple[PlantParams, np.ndarray]] = {}
+        self.budget: int | None = None      # simulations allowed before a fit must end
+        # gauge pressure of the loop at the calibrated level [Pa]
+        self.p_gauge = 0.5 * (cal.nominal["P1"] + cal.nominal["P2"]) * 1e3 - self.params.p_atm
+
+    def shift(self, phi: float) -> float:
+        """How far the gauge factor ``phi`` moves a leak's log area at a fixed drain rate.
+
+        The air pocket drains at ``dP/dt = f / C`` with ``f ~ a sqrt(P - p_atm)`` and,
+        at a fixed absolute level, ``C ~ p_atm / (P - p_atm)``: so
+        ``log a + 1.5 log(P - p_atm) - log p_atm`` is what the first seconds fix.  The
+        optimiser's size coordinate is that combination (equal to the log area at
+        ``phi = 0``), which keeps size and gauge from trading off along a narrow
+        curved valley.
+        """
+        if not self.gauge or phi == 0.0:
+            return 0.0
+        pg = self.p_gauge + self.params.p_atm * (1.0 - math.exp(phi))
+        if pg <= 1e3 or self.p_gauge <= 1e3:
+            return 0.0
+        return phi - 1.5 * math.log(pg / self.p_gauge)
+
+    def dshift(self, phi: float) -> float:
+        """d shift / d phi (0 for faults without a gauge)."""
+        if not self.gauge:
+            return 0.0
+        e = self.params.p_atm * math.exp(phi)
+        pg = self.p_gauge + self.params.p_atm - e
+        return 1.0 + 1.5 * e / pg if pg > 1e3 else 1.0
+
+    def plant(self, phi: float) -> tuple[PlantParams, np.ndarray]:
+        """The model with its atmospheric pressure times ``exp(phi)`` at the same levels.
+
+        The cold air volume is re-solved so that the absolute top-tank pressure
+        stays (Boyle: ``P V_air = p_atm V_air_cold``, with the same expansion
+        volume ``V_air_cold - V_air``), then the steady state.
+        """
+        key = round(float(phi), 12)
+        if key not in self.plants:
+            if key == 0.0:
+                self.plants[key] = (self.params, self.state)
+            else:
+                p = self.params
+                o = _outputs(self.state, p)
+                p_top = float(o["P_top"]) * 1e3
+                v_air = float(o["V_air_L"]) * 1e-3
+                p_atm = p.p_atm * math.exp(phi)
+                if p_top - p_atm < 1e3:
+                    raise RuntimeError("gauge: the top tank would be below atmospheric")
+                v_cold = p_top * (p.V_air_cold - v_air) / (p_top - p_atm)
+                q = replace(p, p_atm=p_atm, V_air_cold=v_cold)
+                try:
+                    y, _ = _steady_near(q, self.state)
+                except ValueError as exc:
+                    raise RuntimeError(str(exc)) from None
+                self.plants[key] = (q, y)
+        return self.plants[key]
+
+    def response(self, theta: float, ramp: float, phi: float = 0.0
+                 ) -> tuple[np.ndarray, np.ndarray]:
+        key = (round(float(theta), 12), round(float(ramp), 12), round(float(phi), 12))
+        if key not in self.cache:
+            if self.budget is not None and len(self.cache) >= self.budget:
+                raise gid.BudgetExceeded
+            size = self.fm.from_internal(theta + self.shift(phi))
+            p, y = self.plant(phi)
+            self.cache[key] = _response(p, y, self.fm, size, ramp, self.duration,
+                                        self.data.h, self.opening)
+        return self.cache[key]
+
+    def predict(self, theta: float, ramp: float, onset: float, phi: float = 0.0
+                ) -> np.ndarray:
+        tau, dev = self.response(theta, ramp, phi)
+        d = self.data
+        rel = d.t - onset
+        return np.array([d.mu[i] + np.interp(rel, tau, dev[i], left=0.0)
+                         for i in range(len(SIGNALS))])
+
+    def weighted(self, pred: np.ndarray) -> np.ndarray:
+        return self.data.residuals(pred)
+
+    def split(self, x: np.ndarray) -> tuple[float, float, float, float]:
+        """(size coordinate, ramp, onset, gauge) of an optimiser vector.
+
+        The vector holds the size coordinate, ``log(ramp + 0.05 s)`` for a
+        fault that can ramp, the gauge factor for a leak, and the *middle* of
+        the ramp relative to the start of the onset range: the data fix the
+        middle of a ramp well and its length less, so this keeps the fit
+        well conditioned (onset and length alone trade off along a diagonal
+        valley).
+        """
+        x = [float(v) for v in x]
+        theta = x.pop(0)
+        ramp = max(math.exp(x.pop(0)) - _RAMP0, 0.0) if self.fm.ramped else 0.0
+        phi = x.pop(0) if self.gauge else 0.0
+        return theta, ramp, x[0] + self.data.onset[0] - 0.5 * ramp, phi
+
+    def vector(self, theta: float, ramp: float, onset: float, phi: float) -> np.ndarray:
+        """The optimiser vector of (size coordinate, ramp, onset, gauge)."""
+        ramp = ramp if self.fm.ramped else 0.0
+        v = [theta] + ([math.log(ramp + _RAMP0)] if self.fm.ramped else []) + (
+            [phi] if self.gauge else [])
+        return np.array(v + [onset + 0.5 * ramp - self.data.onset[0]], float)
+
+    def residuals(self, x: np.ndarray) -> np.ndarray:
+        """Data residuals, then the gauge prior (leaks) and the onset-range walls."""
+        theta, ramp, onset, phi = self.split(x)
+        lo, hi = self.data.onset
+        extra = [phi / GAUGE_PRIOR] if self.gauge else []
+        extra += [max(lo - onset, 0.0) / _ONSET_WALL, max(onset - hi, 0.0) / _ONSET_WALL]
+        try:
+            r = self.weighted(self.predict(theta, ramp, max(onset, lo - 1.0), phi))
+        except RuntimeError:   # the plant cannot be integrated there: a wall for the fit
+            r = np.full(self.data.ybar.size, _WALL)
+        return np.concatenate([r, extra])
+
+    def best_onset(self, theta: float, ramp: float, phi: float = 0.0,
+                   near: float | None = None) -> float:
+        """The best onset in its whole range, or within 0.1 s of ``near``."""
+        d = self.data
+        lo, hi = d.onset
+        if near is not None:
+            lo, hi = max(lo, near - _ONSET_LOCAL), min(hi, near + _ONSET_LOCAL)
+        return gid.best_shift(lambda s: self.weighted(self.predict(theta, ramp, s, phi)),
+                              lo, hi, _ONSET_GRID if near is None else _ONSET_GRID / 4)
+
+    def parameters(self, theta0: float, ramp0: float, onset0: float, phi0: float = 0.0
+                   ) -> list[gid.Parameter]:
+        fm = self.fm
+        lo, hi = sorted((fm.to_internal(fm.lower), fm.to_internal(fm.upper)))
+        span = hi - lo
+        logc = fm.kind in ("leak", "factor") or fm.field == "x_stuck"
+        par = [gid.Parameter("size", lo, hi, theta0, 0.5 if logc else 0.1 * span)]
+        if fm.ramped:
+            rmax = max(self.data.window[1] - self.data.onset[0], 0.1)
+            par.append(gid.Parameter("ramp", math.log(_RAMP0), math.log(rmax + _RAMP0),
+                                     math.log(min(ramp0, rmax) + _RAMP0), 0.5))
+        else:
+            rmax = 0.0
+        if self.gauge:   # within the +-20 % tolerance of the atmospheric pressure
+            lo_g, hi_g = math.log(1.0 - MODEL_UNCERTAINTY), math.log(1.0 + MODEL_UNCERTAINTY)
+            par.append(gid.Parameter("gauge", lo_g, hi_g, min(max(phi0, lo_g), hi_g),
+                                     GAUGE_PRIOR))
+        o0, o1 = self.data.onset
+        mid = onset0 + 0.5 * (ramp0 if fm.ramped else 0.0) - o0
+        par.append(gid.Parameter("middle", 0.0, o1 - o0 + 0.5 * rmax + 1e-9,
+                                 min(max(mid, 0.0), o1 - o0 + 0.5 * rmax), 0.05))
+        return par
+
+
+def _start_sizes(fm: FaultModel) -> list[float]:
+    """Sizes spread over the allowed range (log-spaced where the coordinate is a log)."""
+    if fm.kind == "leak":
+        return [0.7, 2.0, 5.0, 12.0]
+    if fm.kind == "factor":
+        return [1.3, 2.5, 8.0, 30.0] if fm.upper > 1 else [0.8, 0.5, 0.2, 0.05]
+    lo, hi = fm.lower, fm.upper
+    far, near = (lo, hi) if fm.nominal >= hi - 1e-12 else (hi, lo)
+    if fm.field == "x_stuck":   # geometric towards the far end
+        return [near * (far / near) ** q for q in (0.15, 0.35, 0.6, 1.0)]
+    return [near + (far - near) * q for q in (0.15, 0.35, 0.6, 1.0)]
+
+
+def _start(prob: _Problem) -> tuple[float, float, float, float]:
+    """Starting size coordinate, ramp, onset and gauge of a fit.
+
+    1. a scan of sizes over the allowed range, the ramp at 0.5 s;
+    2. at the best size, the ramps of :data:`START_RAMPS` (a fast valve, a
+       clog building up, a fan spinning down);
+    3. a bounded 1-D search of the size at the best ramp;
+    4. for a leak, the gauge factors of :data:`START_GAUGES` at that size, and
+       if one is better, the size search again there (size and gauge trade
+       off: a lower atmospheric pressure needs a smaller hole).
+
+    The onset of every trial is found by a grid search (it needs no
+    simulation): over its whole range in the scan, near the scan's best after.
+    """
+    fm = prob.fm
+    seen: dict[tuple[float, float, float], float] = {}
+
+    def cost(th: float, ramp: float, near: float | None = None, phi: float = 0.0) -> float:
+        on = prob.best_onset(th, ramp, phi, near=near)
+        seen[(th, ramp, phi)] = on
+        r = prob.residuals(prob.vector(th, ramp, on, phi))
+        return float(r[:prob.data.ybar.size] @ r[:prob.data.ybar.size])
+
+    ramp0 = 0.5 if fm.ramped else 0.0
+    grid = [fm.to_internal(min(max(s, fm.lower), fm.upper)) for s in _start_sizes(fm)]
+    costs = [cost(th, ramp0) for th in grid]
+    i = int(np.argmin(costs))
+    th0, best = grid[i], (costs[i], ramp0)
+    if fm.ramped:
+        rmax = prob.data.window[1] - prob.data.onset[0]
+        for rp in START_RAMPS:
+            if rp < rmax:
+                c = cost(th0, rp)
+                if c < best[0]:
+                    best = (c, rp)
+    ramp = best[1]
+    near = seen[(th0, ramp, 0.0)]
+    lo_b, hi_b = sorted((fm.to_internal(fm.lower), fm.to_internal(fm.upper)))
+    a = grid[i - 1] if i > 0 else lo_b
+    b = grid[i + 1] if i + 1 < len(grid) else hi_b
+
+    def size_search(phi: float, th: float, c0: float) -> tuple[float, float]:
+        res = minimize_scalar(lambda t: cost(t, ramp, near, phi), bounds=(a, b),
+                              method="bounded",
+                              options={"xatol": 0.01 * (b - a), "maxiter": START_ITER})
+        return (float(res.x), float(res.fun)) if res.fun < c0 else (th, c0)
+
+    c_best = best[0]
+    if b > a:
+        th0, c_best = size_search(0.0, th0, c_best)
+    phi0 = 0.0
+    if prob.gauge:
+        for g in START_GAUGES:
+            c = cost(th0, ramp, near, g)
+            if c < c_best:
+                phi0, c_best = g, c
+        if phi0 != 0.0 and b > a:
+            th0, c_best = size_search(phi0, th0, c_best)
+    return th0, ramp, seen.get((th0, ramp, phi0), near), phi0
+
+
+def candidate_fit(cal: Calibration, fm: FaultModel, data: _Data, *, sims: int | None = 30,
+                  max_nfev: int = 60) -> CandidateFit:
+    """Least squares of one candidate: a starting search, then a trust-region fit.
+
+    Parameters
+    ----------
+    cal, fm, data
+        The calibrated model, the candidate and the fitted window.
+    sims : int or None
+        Plant simulations the trust-region fit may run after the start (its
+        Jacobians included; a change of onset needs none); 0 keeps the start,
+        with its Jacobian; None: no limit.
+
+    After the fit the onset is searched once more, since the water-hammer
+    oscillation gives the cost one basin per period.
+    """
+    prob = _Problem(cal, fm, data)
+    th0, rp0, on0, ph0 = _start(prob)
+    par = prob.parameters(th0, rp0, on0, ph0)
+    x0 = prob.vector(th0, rp0, on0, ph0)
+    if sims == 0:
+        r0 = prob.residuals(x0)
+        stub = gid.FitResult(tuple(p.name for p in par), x0, r0, np.zeros((r0.size, x0.size)),
+                             float(r0 @ r0), 1, False, "start only", (),
+                             np.array([p.lower for p in par]), np.array([p.upper for p in par]))
+        fit = gid.jacobian_at(prob.residuals, stub, x0, scale=[p.scale for p in par])
+    else:
+        prob.budget = None if sims is None else len(prob.cache) + sims
+        fit = gid.fit_least_squares(prob.residuals, par, max_nfev=max_nfev, xtol=1e-6,
+                                    ftol=FTOL)
+        prob.budget = None
+    theta, ramp, onset, phi = prob.split(fit.x)
+    if sims != 0:
+        on2 = prob.best_onset(theta, ramp, phi)
+        if abs(on2 - onset) > 1e-4:
+            moved = gid.jacobian_at(prob.residuals, fit, prob.vector(theta, ramp, on2, phi),
+                                    scale=[p.scale for p in par])
+            if moved.chi2 < fit.chi2:
+                fit = moved
+                theta, ramp, onset, phi = prob.split(fit.x)
+    pred = prob.predict(theta, ramp, onset, phi)
+    return CandidateFit(fm, fit, fm.from_internal(theta + prob.shift(phi)), ramp, onset, pred,
+                        len(prob.cache), phi, prob.plant(phi)[0].p_atm, prob.dshift(phi),
+                        theta + prob.shift(phi))
+
+
+def start_cost(cal: Calibration, fm: FaultModel, data: _Data) -> float:
+    """Sum of squared data residuals at the starting point of :func:`candidate_fit`."""
+    prob = _Problem(cal, fm, data)
+    th0, rp0, on0, ph0 = _start(prob)
+    r = prob.residuals(prob.vector(th0, rp0, on0, ph0))[:data.ybar.size]
+    return float(r @ r)

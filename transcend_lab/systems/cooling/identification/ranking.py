@@ -1,0 +1,217 @@
+"""Identification of every final candidate: entries, rejection and ranking.
+
+:func:`identify` calibrates, fits every candidate that the plant can take
+(those hopeless next to the best start are rejected without a fit), adds the
+model-error part of the intervals, scores them by AIC, rejects those whose
+residuals noise and model error cannot explain and ranks the rest
+(docs/identification.md sections 5 and 6).
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numpy as np
+
+from ....core.recording import Recording
+from ....core.symbols import Fault
+from ....diagnosis import identification as gid
+from ..constants import PlantParams
+from .calibration import Calibration, calibrate
+from .fault_models import FaultModel, fault_model
+from .fit import CandidateFit, candidate_fit, start_cost
+from .model_error import _ensemble, _model_error
+from .settings import (
+    DRAWS,
+    FIT_SIMS,
+    MIN_POST_ALARM,
+    MODEL_UNCERTAINTY,
+    RELATIVE_REJECT,
+    SIGNALS,
+    WINDOW,
+)
+from .window import _Data, _data, _window
+
+__all__ = ["identify"]
+
+
+def _size_interval(fm: FaultModel, lo_t: float, hi_t: float) -> tuple[float, float]:
+    a, b = fm.from_internal(lo_t), fm.from_internal(hi_t)
+    return (min(a, b), max(a, b))
+
+
+def _entry(cf: CandidateFit, cal: Calibration, data: _Data, me: gid.ModelError,
+           level: float) -> dict[str, Any]:
+    fm = cf.model
+    fit = cf.fit
+    n = data.blocks
+    blocks = {s: slice(i * n, (i + 1) * n) for i, s in enumerate(SIGNALS)}
+    used = data.count > 0
+    rms = {}
+    for i, s in enumerate(SIGNALS):
+        r = fit.residuals[blocks[s]][used[i]]
+        rms[s] = float(math.sqrt(float(np.mean(r ** 2)))) if r.size else 0.0
+    frac = [max(float(used[i].mean()), 1e-9) for i in range(len(SIGNALS))]
+    model_sigma = {s: float(me.rms[i] / math.sqrt(frac[i])) if me.draws else 0.0
+                   for i, s in enumerate(SIGNALS)}
+    grad = np.zeros(len(fit.x))      # the size coordinate: theta + shift(gauge)
+    grad[0] = 1.0
+    if "gauge" in fit.names:
+        grad[fit.names.index("gauge")] = cf.dshift
+    lo_t, hi_t = gid.delta_interval(fit, grad, cf.theta, level, me.covariance,
+                                    extra_dof=me.draws or None)
+    ends_t = sorted((fm.to_internal(fm.lower), fm.to_internal(fm.upper)))
+    lo_t, hi_t = max(lo_t, ends_t[0]), min(hi_t, ends_t[1])
+    size_iv = _size_interval(fm, lo_t, hi_t)
+    est, unit = fm.parameter_value(cf.size, cal.params)
+    iv_par = [fm.parameter_value(v, cal.params)[0] for v in size_iv]
+    k = len(fit.x)
+    chi2 = float(np.sum(fit.residuals[:data.ybar.size] ** 2))   # the data, not the prior
+    reason = gid.rejection_reason(rms, model_sigma)
+    # the fit stayed at the no-fault end of the allowed range
+    ends = sorted((fm.to_internal(fm.lower), fm.to_internal(fm.upper)))
+    nom_end = fm.to_internal(fm.lower if abs(fm.lower - fm.nominal) <= abs(fm.upper - fm.nominal)
+                             else fm.upper)
+    at_nominal = abs(float(cf.theta) - nom_end) <= 2e-3 * (ends[1] - ends[0])
+    if reason is None and at_nominal:
+        reason = (f"best fit is no fault at all ({fm.size_unit} = {fm.nominal:g}, the "
+                  f"nominal value)")
+    rejected = reason is not None
+    if not rejected:
+        worst = max(rms, key=lambda s: rms[s] / math.sqrt(1 + model_sigma[s] ** 2))
+        q = rms[worst] / math.sqrt(1 + model_sigma[worst] ** 2)
+        reason = (f"consistent: worst sensor {worst} at {q:.1f} times what noise and model "
+                  f"error explain (limit {gid.REJECT_RMS:g})")
+    out: dict[str, Any] = {
+        "fault": fm.fault, "parameter": fm.parameter, "field": fm.field,
+        "estimate": float(est), "unit": unit, "interval": sorted(float(v) for v in iv_par),
+        "size_estimate": float(cf.size), "size_interval": [float(size_iv[0]),
+                                                           float(size_iv[1])],
+        "size_unit": fm.size_unit, "nominal_size": float(fm.nominal),
+        "onset": float(cf.onset), "ramp": float(cf.ramp),
+        "p_atm_kPa": float(cf.p_atm) / 1e3 if cf.model.kind == "leak" else None,
+        "rms_sigma": rms, "model_sigma": model_sigma,
+        "chi2": chi2, "samples": int(data.keep.sum()), "parameters": k,
+        "score": gid.aic(chi2, k), "rejected": rejected, "reason": reason,
+        "window": [float(data.window[0]), float(data.window[1])],
+    }
+    if fm.kind == "leak":
+        out["diameter_mm"] = float(cf.size)
+    return out
+
+
+def _unfitted(fault: str, reason: str) -> dict[str, Any]:
+    return {"fault": fault, "parameter": Fault.parse(fault).param, "field": None,
+            "estimate": None, "unit": None, "interval": [None, None], "size_estimate": None,
+            "size_interval": [None, None], "size_unit": None, "nominal_size": None,
+            "onset": None, "ramp": None,
+            "rms_sigma": {}, "model_sigma": {}, "chi2": None, "samples": 0, "parameters": 0,
+            "score": None, "rejected": True, "reason": f"not identified: {reason}",
+            "window": None}
+
+
+def identify(recording: Recording, result: Any, *, trace: Any = None,
+             params: PlantParams | None = None, window: float = WINDOW,
+             level: float = 0.95, model_uncertainty: float = MODEL_UNCERTAINTY,
+             draws: int = DRAWS, seed: int = 0,
+             sigma: dict[str, float] | None = None) -> list[dict[str, Any]]:
+    """Fit every final candidate of a diagnosis; ranked best first.
+
+    Parameters
+    ----------
+    recording : Recording
+        The diagnosed recording (T1 T2 P1 P2, a nominal window before the fault).
+    result : DiagnosisResult
+        Its diagnosis (``detected_at``, ``candidates``, ``history``,
+        ``suspended``).
+    trace : SymbolTrace, optional
+        The symbol trace (for the step length; else taken from the history).
+    params : PlantParams, optional
+        The model's parameters before calibration (default nominal).
+    window : float
+        Longest post-alarm stretch fitted [s]; the fit ends earlier at the
+        first diagnosis step in which refinement suspended a deviating signal
+        (its transient is over, or feedback or a new event took over), but
+        never less than 1 s after the alarm.
+    level : float
+        Confidence level of the intervals.
+    model_uncertainty : float
+        Relative tolerance of the model's coefficients (0 = exact model: noise
+        only).
+    draws : int
+        Perturbed models for the model-error part (0 = noise only).
+    seed : int
+        Seed of the perturbed models.
+    sigma : dict, optional
+        Noise sigma per signal instead of the nominal window's (noise-free data).
+
+    Returns
+    -------
+    list of dict
+        One entry per final candidate, accepted ones by ascending ``score``,
+        then the rejected ones (docs/identification.md section 6 lists the
+        keys); ``[]`` when nothing was detected or no candidate remains.
+
+    Raises
+    ------
+    ValueError
+        A recording that ends less than 1 s after the alarm, lacks a sensor,
+        or whose levels the model cannot be calibrated to.
+
+    Examples
+    --------
+    The module's example fits the large leak; with nothing detected the list is empty:
+
+    >>> import transcend_lab as tl
+    >>> from transcend_lab.pipeline import diagnose_recording
+    >>> run = diagnose_recording(tl.testbed.simulate('nominal', duration=20.0), identify=False)
+    >>> identify(run.recording, run.result)
+    []
+    """
+    if result.detected_at is None or not result.candidates:
+        return []
+    if not isinstance(recording, Recording):
+        raise TypeError(f"recording: expected a Recording, got {type(recording).__name__}")
+    for name, v, lo in (("window", window, MIN_POST_ALARM), ("level", level, 0.0)):
+        if isinstance(v, bool) or not isinstance(v, (int, float)) or not v > lo:
+            raise ValueError(f"{name}: expected a number > {lo}, got {v!r}")
+    if isinstance(draws, bool) or not isinstance(draws, int) or draws < 0:
+        raise ValueError(f"draws: expected an int >= 0, got {draws!r}")
+    onset, win, _ = _window(recording, result, trace, float(window))
+    cal = calibrate(recording, params, sigma)
+    data = _data(recording, cal, onset, win)
+    ensemble = _ensemble(cal, draws, model_uncertainty, seed)
+    entries: list[dict[str, Any]] = []
+    models: list[FaultModel] = []
+    for c in sorted(str(c) for c in result.candidates):
+        try:
+            models.append(fault_model(c, cal.opening))
+        except ValueError as exc:
+            entries.append(_unfitted(c, str(exc).split(": ", 1)[-1]))
+    starts = [start_cost(cal, fm, data) for fm in models]
+    if models:
+        best = min(starts)
+        n = data.ybar.size
+        for fm, c0 in zip(models, starts, strict=True):
+            if c0 > RELATIVE_REJECT * max(best, n):
+                # hopeless next to the best candidate: no fit, no model error
+                cf = candidate_fit(cal, fm, data, sims=0)
+                e = _entry(cf, cal, data, gid.ModelError(np.zeros((len(cf.fit.x),) * 2),
+                                                         np.zeros(len(SIGNALS)), 0), level)
+                worst = max(e["rms_sigma"], key=e["rms_sigma"].get)
+                e.update(rejected=True, reason=(
+                    f"not fitted: its best start already leaves "
+                    f"{e['rms_sigma'][worst]:.1f} sigma RMS on {worst}, "
+                    f"{c0 / max(best, 1e-300):.3g} times the squared residuals of the best "
+                    f"candidate's start (limit {RELATIVE_REJECT:g})"))
+                entries.append(e)
+                continue
+            cf = candidate_fit(cal, fm, data, sims=FIT_SIMS)
+            me = _model_error(cf, cal, data, ensemble)
+            entries.append(_entry(cf, cal, data, me, level))
+    ranked = gid.rank(entries)
+    best = next((e["score"] for e in ranked if e["score"] is not None), None)
+    for e in ranked:
+        e["delta_score"] = None if e["score"] is None or best is None else e["score"] - best
+    return ranked

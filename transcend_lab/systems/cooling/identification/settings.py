@@ -1,0 +1,64 @@
+"""Settings of the cooling system's fault identification, shared by its stages.
+
+The measured signals, the post-alarm window, the model tolerance behind the
+model-error draws, and the budgets and tolerances of the least-squares fits
+(docs/identification.md sections 2-5).
+"""
+
+from __future__ import annotations
+
+from ..constants import SENSORS
+
+__all__ = ["SIGNALS", "WINDOW", "MIN_POST_ALARM", "DRAWS", "MODEL_UNCERTAINTY",
+           "TEMPERATURE_UNCERTAINTY", "CALIBRATED", "NOT_PERTURBED", "START_ITER",
+           "START_RAMPS", "START_GAUGES", "FIT_SIMS", "RELATIVE_REJECT", "FTOL", "BLOCK"]
+
+
+#: The measured signals, in the order of the residual blocks.
+SIGNALS: tuple[str, ...] = tuple(s.name for s in SENSORS)
+#: Longest post-alarm window [s] (shortened where refinement suspended a signal).
+WINDOW: float = 30.0
+#: Shortest post-alarm stretch [s] a recording must hold for identification.
+MIN_POST_ALARM: float = 1.0
+#: Perturbed models behind the model-error part of an interval.
+DRAWS: int = 6
+#: Relative tolerance of the model's physical coefficients (uniform +- this fraction).
+MODEL_UNCERTAINTY: float = 0.2
+#: Tolerance of the model's temperatures [K] per unit of ``model_uncertainty``:
+#: T_amb, T_open, T_full, T_fill move by +- this times the fraction (+-2 K at 0.2).
+TEMPERATURE_UNCERTAINTY: float = 10.0
+#: Fields the calibration solves from the nominal window (``T_full`` moves with
+#: ``T_open``, ``G_rad_nat`` in proportion to ``G_rad0``).
+CALIBRATED: tuple[str, ...] = ("V_air_cold", "T_open", "G_rad0", "k_th_open")
+#: Fields a perturbed model keeps: fault inputs and the bleed-hole opening, which
+#: the stuck-closed scenario uses as its size.
+NOT_PERTURBED: frozenset[str] = frozenset({"s_fan", "s_pump", "x_stuck", "a_leak",
+                                           "a_leak_rad", "x_min"})
+_TEMPERATURES = frozenset({"T_amb", "T_open", "T_full", "T_fill"})
+_RTOL = 1e-5
+#: Evaluations of the one-dimensional size search that starts each fit, and the ramps
+#: [s] tried before it besides 0.5 s (a valve, a jammed part, a clog building up).
+START_ITER: int = 8
+START_RAMPS: tuple[float, ...] = (0.1, 2.0, 8.0)
+#: Gauge factors (log of the atmospheric pressure's factor) a leak's start also tries.
+START_GAUGES: tuple[float, ...] = (-0.1, 0.1)
+#: Plant simulations of the trust-region fit of a candidate after its start.
+FIT_SIMS: int = 30
+#: A candidate whose starting point leaves more than this many times the squared
+#: residuals of the best candidate's start (or of the number of residuals, if larger) is
+#: rejected without a fit: its residual RMS is at least sqrt(25) = 5 times the best one's.
+RELATIVE_REJECT: float = 25.0
+#: Relative change of the cost at which a fit stops: 0.1 % of chi2, far below the AIC
+#: differences that rank candidates.
+FTOL: float = 1e-3
+#: Length [s] of the blocks whose means the fit compares: longer than one period of the
+#: loop's 14.6 Hz water-hammer mode (68 ms), whose frequency and damping the model knows
+#: only roughly, so the fit weighs the flow and pressure transients, not the ringing.
+BLOCK: float = 0.1
+_SUB = 4                      # fine simulation grid: sample time / _SUB
+_ONSET_GRID = 0.02            # s, grid of the onset search over its whole range
+_ONSET_LOCAL = 0.1            # s, half-width of a local onset search
+_RAMP0 = 0.05                 # s, the ramp is fitted as log(ramp + _RAMP0)
+_ONSET_WALL = 1e-3            # s: an onset this far outside its range costs one sigma
+_WALL = 1e8                   # residual returned where the plant cannot be integrated
+_M2_PER_MM2 = 1e-6
