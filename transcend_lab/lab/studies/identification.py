@@ -60,12 +60,11 @@ def mismatched_overrides(draw: int, mismatch: float = 0.2) -> dict[str, float]:
 
 
 def cap_venting(overrides: dict[str, float]) -> bool | None:
-    """Whether the plant's steady top-tank pressure is above its cap setting.
+    """Whether the plant's closed-loop steady top-tank pressure is above its cap setting.
 
-    The testbed starts every run at the closed-loop steady state; such a plant
-    then vents through the cap during the first second, inside the nominal
-    window, and settles at the cap pressure (docs/identification.md
-    section 8).  None if no steady state is found.
+    The testbed's steady state of such a plant has vented (``vented_L > 0``) and
+    sits at the cap pressure, where every later pressure rise vents for good
+    (docs/identification.md section 8).  None if no steady state is found.
 
     >>> cap_venting({}), cap_venting(mismatched_overrides(0))
     (False, True)
@@ -75,7 +74,7 @@ def cap_venting(overrides: dict[str, float]) -> bool | None:
         ss = steady_state(p)
     except ValueError:
         return None
-    return bool(ss.outputs["P_top"] * 1e3 - p.p_atm > p.P_cap)
+    return bool(ss.outputs["vented_L"] > 0.0)
 
 
 def relative_size_error(estimate: float, true: float, nominal: float) -> float:
