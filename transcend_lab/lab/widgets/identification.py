@@ -16,6 +16,9 @@ Examples
 >>> fig, ident = show_identification('large_leak', size_factor=0.5, duration=14.0)
 >>> ident[0]['fault'], round(ident[0]['diameter_mm'])
 ('Rleak-', 4)
+>>> from transcend_lab.lab.widgets.explorer import summary_lines
+>>> summary_lines(fig)[1].startswith('top: Rleak- 4')
+True
 """
 
 from __future__ import annotations
@@ -28,6 +31,7 @@ from ...pipeline import diagnose_recording
 from ...systems.cooling.testbed import SCENARIOS, simulate
 from ...systems.cooling.testbed.scenarios import scaled_size
 from ..plots.identification import plot_ranking
+from .explorer import add_summary, explorer
 
 __all__ = ["show_identification", "identification_explorer"]
 
@@ -59,15 +63,37 @@ def show_identification(scenario: str = "large_leak", size_factor: float = 1.0,
     size = over["fault_size"]
     fig = plot_ranking(ident, title=f"{scenario}: true {SCENARIOS[scenario].fault}, size "
                                     f"{size:.3g} ({SCENARIOS[scenario].size_unit})")
+    add_summary(fig, _summary(ident, size))
     return fig, ident
 
 
+def _summary(ident: list[dict[str, Any]], size: float) -> dict[str, str]:
+    """The explorer's ``key: value`` lines: the truth, the top fault, the ranking."""
+    lines = {"true size": f"{size:.3g}"}
+    if not ident:
+        lines["top"] = "(nothing identified)"
+        return lines
+    top = ident[0]
+    est, lo_hi = top.get("size_estimate"), top.get("size_interval")
+    lines["top"] = (f"{top['fault']} {est:.3g}" if est is not None else str(top["fault"]))
+    if lo_hi is not None:
+        lines["top"] += f" [{lo_hi[0]:.3g}, {lo_hi[1]:.3g}] {top.get('size_unit', '')}".rstrip()
+    lines["ranking"] = ", ".join(f"{e['fault']}{' (rejected)' if e['rejected'] else ''}"
+                                 for e in ident)
+    return lines
+
+
 def identification_explorer(scenario: str = "large_leak") -> Any:  # pragma: no cover - UI
-    """Sliders for the size factor and the noise; the ranking redrawn on release."""
+    """Sliders for the size factor and the noise; the ranking redrawn on release.
+
+    Built on :func:`~transcend_lab.lab.widgets.explorer.explorer`, so the figure is
+    displayed (a bare ``interactive`` shows nothing for a returned figure) and its
+    summary lines (true size, top fault with its interval, ranking) are printed.
+    """
     import ipywidgets as w
 
     names = [n for n, s in SCENARIOS.items() if s.fault is not None]
-    return w.interactive(
+    return explorer(
         lambda scenario, size_factor, noise_scale, seed: show_identification(
             scenario, size_factor, noise_scale, seed)[0],
         scenario=w.Dropdown(options=names, value=scenario),
