@@ -23,7 +23,8 @@ from __future__ import annotations
 import os
 from pathlib import Path
 
-__all__ = ["skab", "skab_path", "skab_names", "cache_dir", "cached", "SKAB_COMMIT",
+__all__ = ["skab", "skab_path", "skab_names", "cache_dir", "cached", "missing_for_notebook",
+           "SKAB_COMMIT",
            "SKAB_URL", "SKAB_SHA256"]
 
 #: The pinned commit of github.com/waico/SKAB.
@@ -117,6 +118,25 @@ def cached(name: str) -> Path | None:
     """The cached copy of a SKAB file if it is in :func:`cache_dir` (not checked), else None."""
     path = cache_dir() / skab_path(name)
     return path if path.is_file() else None
+
+
+def missing_for_notebook(path: str | os.PathLike[str]) -> list[str]:
+    """The SKAB files a notebook needs (its metadata ``transcend_lab.requires_skab``)
+    that are not in :func:`cache_dir`; ``[]`` for a notebook on simulated data.
+
+    Notebooks never download: the test suites skip such a notebook with a message.
+
+    >>> import json, pathlib, tempfile
+    >>> nb = pathlib.Path(tempfile.mkdtemp()) / 'simulated.ipynb'
+    >>> _ = nb.write_text(json.dumps({'metadata': {}, 'cells': []}))
+    >>> missing_for_notebook(nb)
+    []
+    """
+    import json
+
+    meta = json.loads(Path(path).read_text(encoding="utf-8")).get("metadata", {})
+    needs = meta.get("transcend_lab", {}).get("requires_skab", [])
+    return [n for n in needs if cached(n) is None]
 
 
 def skab(name: str, *, download: bool = True) -> Path:

@@ -66,8 +66,20 @@ def _controls(kinds: set[str]) -> list[pytest.param]:
     return params
 
 
+def _skip_without_data(notebook: str) -> None:
+    """A notebook on benchmark files not in the data cache is skipped, with a message, as
+    in tests/notebooks (nothing is downloaded in tests)."""
+    from transcend_lab import datasets
+
+    missing = datasets.missing_for_notebook(lab.SOURCE_ROOT / "notebooks" / f"{notebook}.ipynb")
+    if missing:
+        pytest.skip(f"{notebook}: SKAB file(s) {missing} not in the cache "
+                    f"{datasets.cache_dir()} (set TRANSCEND_LAB_DATA)")
+
+
 @pytest.mark.parametrize("notebook", NOTEBOOKS)
 def test_run_all_without_errors(notebooks, notebook: str) -> None:
+    _skip_without_data(notebook)
     run = notebooks.get(notebook)
     assert run.error is None, f"{notebook}: {run.error}"
     lines = [f"{p['kind']} in {p['where']}: {p['text']}" for p in run.problems]
@@ -78,6 +90,7 @@ def test_run_all_without_errors(notebooks, notebook: str) -> None:
 
 @pytest.mark.parametrize("notebook", NOTEBOOKS)
 def test_explorer_inventory(notebooks, notebook: str) -> None:
+    _skip_without_data(notebook)
     run = notebooks.get(notebook)
     found = [[f"{c['kind']}:{c['label']}" for c in ex["controls"]] for ex in run.explorers]
     expected = INVENTORY.get(notebook)

@@ -58,12 +58,9 @@ def _skip_without_data(path: Path) -> None:
     """A notebook on benchmark data (metadata ``transcend_lab.requires_skab``) is skipped,
     with a message, when a file it needs is not in the data cache (docs/real_data.md
     section 3); nothing is downloaded in tests."""
-    import nbformat
-
     from transcend_lab import datasets
 
-    meta = nbformat.read(path, as_version=4).metadata.get("transcend_lab", {})
-    missing = [n for n in meta.get("requires_skab", []) if datasets.cached(n) is None]
+    missing = datasets.missing_for_notebook(path)
     if missing:
         pytest.skip(f"{path.name}: SKAB file(s) {missing} not in the cache "
                     f"{datasets.cache_dir()} (set TRANSCEND_LAB_DATA)")
