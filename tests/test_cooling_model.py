@@ -150,18 +150,13 @@ EXPLAINED = {
 }
 
 
-@pytest.mark.skipif(not REF.exists(), reason="testbed reference not committed yet")
-def test_physics_first_deviation_signs():
-    """For every testbed fault the sign of the earliest noise-free deviation at each sensor
-    matches the lowest-order definite prediction of the default model with the extended
-    fault set, except the explained cases (EXPLAINED); Ipump is fast in the default model
-    and is checked on the full-causality model; sensors that never leave the tolerance
-    are not checked."""
-    ref = pd.read_csv(REF, dtype={"sign": str})
-    assert set(ref.columns) >= {"scenario", "fault", "sensor", "sign"}
-    default, full = tl.cooling_model(faults="all"), tl.cooling_model(fast=(), faults="all")
+def _sign_mismatches(default: TemporalCausalGraph, full: TemporalCausalGraph
+                     ) -> tuple[set[tuple[str, str]], int]:
+    """(fault, sensor) pairs whose testbed first-deviation sign (REF) differs from the
+    lowest-order definite prediction, and how many pairs had one; faults outside
+    ``default`` (fast elements) are predicted with ``full``."""
     mismatches, checked = set(), 0
-    for r in ref.itertuples():
+    for r in pd.read_csv(REF, dtype={"sign": str}).itertuples():
         if r.sign == "0":
             continue
         tcg = default if r.fault.rstrip("+-") in default.params() else full
@@ -172,6 +167,20 @@ def test_physics_first_deviation_signs():
         checked += 1
         if first != r.sign:
             mismatches.add((r.fault, r.sensor))
+    return mismatches, checked
+
+
+@pytest.mark.skipif(not REF.exists(), reason="testbed reference not committed yet")
+def test_physics_first_deviation_signs():
+    """For every testbed fault the sign of the earliest noise-free deviation at each sensor
+    matches the lowest-order definite prediction of the default model with the extended
+    fault set, except the explained cases (EXPLAINED); Ipump is fast in the default model
+    and is checked on the full-causality model; sensors that never leave the tolerance
+    are not checked."""
+    assert set(pd.read_csv(REF, dtype={"sign": str}).columns) >= {
+        "scenario", "fault", "sensor", "sign"}
+    mismatches, checked = _sign_mismatches(tl.cooling_model(faults="all"),
+                                           tl.cooling_model(fast=(), faults="all"))
     assert checked >= 35
     assert mismatches == set(EXPLAINED)
     # the fan failure's pressure sign comes from the expansion coupling
@@ -186,18 +195,8 @@ def test_physics_first_deviation_signs_robust_model():
     pipeline's order 2)."""
     from transcend_lab.pipeline import ROBUST
 
-    ref = pd.read_csv(REF, dtype={"sign": str})
     default = ROBUST.model(faults="all")
-    full = ROBUST.model(fast=(), faults="all")
-    mismatches = set()
-    for r in ref.itertuples():
-        if r.sign == "0":
-            continue
-        tcg = default if r.fault.rstrip("+-") in default.params() else full
-        sig = tl.predict_signatures(tcg, r.fault, 3)[r.sensor]
-        first = next((s.value for s in sig.orders if s.value != "0"), None)
-        if first not in (None, ".") and first != r.sign:
-            mismatches.add((r.fault, r.sensor))
+    mismatches, _ = _sign_mismatches(default, ROBUST.model(fast=(), faults="all"))
     assert mismatches == {("Rleak_rad-", "T2")}
     assert str(tl.predict_signatures(default, "Rleak_rad-", 2)["T2"]) == "000"
 
