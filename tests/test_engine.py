@@ -85,9 +85,11 @@ def test_fault_outside_model_pump_inertia():
     """Ipump is a fast element of the default model (12.6 ms < one 20 ms sample): its
     parameter is not in the TCG, so no backward search from any measurement and sign can
     return it, and asking for its signature says why.  The testbed's 'pump_inertia'
-    scenario (Ipump x3 at 10 s) therefore never yields Ipump+; the monitor's first alarm
-    sample (10.08 s, a brief P2 dip) is what detected_at reports.  With full causality
-    (fast=()) Ipump+ is a fault of the model again."""
+    scenario (Ipump x3 at 10 s) therefore never yields Ipump+.  Its effect is a brief P2
+    dip, a few samples: the robust monitor's clipped GLR at one false alarm per signal per
+    year does not alarm on it; the paper's GLR at one per day does, and the first alarm
+    sample is what detected_at reports.  With full
+    causality (fast=()) Ipump+ is a fault of the model again."""
     model = tl.cooling_model()
     tx = tl.Transcend(model)
     assert not tx.covers("Ipump+") and not tx.covers(Fault.parse("Ipump-"))
@@ -103,8 +105,10 @@ def test_fault_outside_model_pump_inertia():
     assert tl.Transcend(tl.cooling_model(fast=())).covers("Ipump+")
     from transcend_lab.pipeline import diagnose_recording
 
-    run = diagnose_recording(tl.testbed.simulate("pump_inertia", seed=0), model=model,
-                             identify=False)
+    rec = tl.testbed.simulate("pump_inertia", seed=0)
+    assert diagnose_recording(rec, model=model, identify=False).result.detected_at is None
+    run = diagnose_recording(rec, model=model, identify=False, assumptions="paper",
+                             config=tl.MonitorConfig(false_alarm_interval=86400.0))
     assert all(f.param != "Ipump" for f in run.result.candidates)
     assert all(f.param != "Ipump" for f in run.result.generated)
     assert run.result.detected_at == run.trace.detected_at

@@ -433,13 +433,14 @@ def test_reference_rejects_bad_values_and_unsupported_windows(kwargs: dict, matc
 
 def test_the_two_sample_glr_removes_a_false_alarm_of_a_short_nominal_window() -> None:
     # seed 1 of the fault-free testbed false-alarms on P2 about 43 s after an 8 s
-    # window when the nominal mean is taken as exact (docs/signals.md section 2)
+    # window when the nominal mean is taken as exact (docs/signals.md section 2), at
+    # a design of one false alarm per signal per day
     from transcend_lab.monitor import MonitorConfig
     from transcend_lab.pipeline import diagnose_recording
     from transcend_lab.systems.cooling.testbed import simulate
 
     rec = simulate("nominal", seed=1, duration=60.0)
-    cfg = MonitorConfig(nominal_window=(0.0, 8.0))
+    cfg = MonitorConfig(nominal_window=(0.0, 8.0), false_alarm_interval=86400.0)
     paper = diagnose_recording(rec, config=cfg, assumptions="paper").result
     robust = diagnose_recording(rec, config=cfg, assumptions="robust").result
     assert paper.detected_at == pytest.approx(51.18, abs=0.1)

@@ -238,7 +238,7 @@ def test_no_detection_and_no_candidates_give_an_empty_list(large):
 
 
 def test_a_recording_ending_right_after_the_alarm_is_a_clear_error():
-    run = _run("large_leak", duration=11.0)             # alarm at 10.02 s, step 0 ends 11 s
+    run = _run("large_leak", duration=11.0)             # alarm at 10.04 s, step 0 ends 11 s
     with pytest.raises(ValueError, match=r"ends 0\.\d+ s after the first alarm"):
         ci.identify(run.recording, run.result, trace=run.trace)
     with pytest.raises(ValueError, match="window"):
@@ -300,3 +300,20 @@ def test_shipped_large_leak_text_ranks_rleak_first():
     assert ident[0]["fault"] == "Rleak-" and not ident[0]["rejected"]
     assert "Irad_out+" in [e["fault"] for e in ident[1:]]
     assert all(e["rejected"] for e in ident[1:])
+
+
+def test_a_leak_estimate_does_not_depend_on_where_the_blocks_start():
+    """The 8 mm valve opens in 0.1 s, within one 0.1 s block: fitted as a step, a one-sample
+    shift of the alarm (hence of the blocks) moved the noise-free estimate from 7.98 to
+    8.37 mm; with the fitted opening time every shift gives 8 mm within 1.5 %
+    (docs/identification.md section 1)."""
+    clean = tl.testbed.simulate("large_leak", seed=0, duration=40.0, noise_scale=0.0)
+    run = _run("large_leak", duration=40.0)
+    sizes = []
+    for shift in (0.0, 0.02, 0.04):
+        res = replace(run.result, detected_at=float(run.result.detected_at) + shift)
+        top = ci.identify(clean, res, trace=run.trace, sigma=SIGMA, draws=0)[0]
+        assert top["fault"] == "Rleak-"
+        assert max(top["rms_sigma"].values()) < 1.0, top["rms_sigma"]
+        sizes.append(top["size_estimate"])
+    assert all(abs(v - 8.0) < 0.12 for v in sizes), sizes   # 1.5 %; the step fit was 5 % off

@@ -93,7 +93,7 @@ def test_config_defaults_are_the_papers():
     assert c2.slope_for("P1") == 0.5 and c2.slope_for("T1") == 0.05
     # default threshold: design ARL / inflation through the white-noise formula
     from transcend_lab.signals.arl import glr_threshold
-    assert c.glr_h(DT) == pytest.approx(glr_threshold(86400.0 / DT / 6.6, 250))
+    assert c.glr_h(DT) == pytest.approx(glr_threshold(365 * 86400.0 / DT / 6.6, 250))
     assert MonitorConfig(threshold=7.0).glr_h(DT) == 7.0
 
 
@@ -421,3 +421,34 @@ def test_other_bad_inputs():
     rec.meta["sample_time"] = 0.05
     with pytest.raises(ValueError, match="uniformly sampled"):
         signal_to_symbol(rec)
+
+
+# --------------------------------------------------------------------------- clipping
+def test_clipped_glr_ignores_an_outlier_the_median_lets_through_but_not_a_step():
+    """Three spikes of one sign within five samples pass the 5-point median as one sample
+    tens of sigma off: the paper's GLR alarms on it, the clipped one (3 sigma) does not;
+    a lasting 3 sigma step still alarms, a few samples later (docs/signals.md section 4)."""
+    rng = np.random.default_rng(5)
+    n, nom = 6000, (0, 2000)
+    noise = rng.normal(0.0, 1.0, n)
+    x = noise.copy()
+    x[4000:4005] += [-40.0, -35.0, 0.0, 0.0, -30.0]      # samples 0, 1, 4 of a window of 5
+    assert np.min(median_filter(x, 5)[3990:4010]) < -20  # one sample passes the filter
+    paper = monitor_signal(x, DT, nom, MonitorConfig(), name="x")
+    robust = monitor_signal(x, DT, nom, MonitorConfig(glr_clip=3.0), name="x")
+    assert paper.alarm is not None and 4000 <= paper.alarm <= 4005
+    assert robust.alarm is None
+    step = noise.copy()
+    step[5000:] += 3.0
+    a_paper = monitor_signal(step, DT, nom, MonitorConfig(), name="x").alarm
+    clip = monitor_signal(step, DT, nom, MonitorConfig(glr_clip=3.0), name="x")
+    assert a_paper is not None and clip.alarm is not None
+    assert 0 <= clip.alarm - 5000 <= a_paper - 5000 + 5
+    assert clip.shift > 2.0                     # the shift from the unclipped residual
+    with pytest.raises(ValueError, match="glr_clip"):
+        MonitorConfig(glr_clip=0.0)
+
+
+def test_default_design_is_one_false_alarm_per_signal_per_year():
+    assert MonitorConfig().false_alarm_interval == 365 * 86400.0
+    assert MonitorConfig().glr_h(DT) == pytest.approx(19.9, abs=0.05)

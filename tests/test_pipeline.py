@@ -235,7 +235,7 @@ def test_text_is_the_fig5b_table_with_candidates(large):
     # then the ranked identification table (docs/formats.md section 4)
     assert lines[final + 1].startswith("identification (")
     assert lines[final + 3].split()[:2] == ["1", "Rleak-"]
-    assert "first alarm at 10.02 s" in text
+    assert "first alarm at 10.04 s" in text
 
 
 def test_text_marks_suspended_signals(large):

@@ -92,8 +92,8 @@ def test_sensors_and_nominal_window_follow_the_model_file():
 
 # --------------------------------------------------------------------------- targets
 def test_false_alarms_on_the_anomaly_free_record():
-    """Measured: 15.9 alarms per hour with the paper's residual (constant mean,
-    per-sample noise) and 3.4 with the drift-robust one, against a design of 1 per
+    """Measured: 10.9 alarms per hour with the paper's residual (constant mean,
+    per-sample noise) and 2.6 with the drift-robust one, against a design of 1 per
     hour (docs/signals.md section 12)."""
     path = _skab("anomaly-free/anomaly-free")
     v = rd.monitor_variants()
@@ -101,7 +101,7 @@ def test_false_alarms_on_the_anomaly_free_record():
     after = rd.false_alarm_rate(path, v["drift-robust"])
     assert after["design_per_hour"] == pytest.approx(1.0)
     assert before["per_hour"] > 10.0
-    assert after["per_hour"] <= 4.0, after
+    assert after["per_hour"] <= 3.0, after
 
 
 def test_valve_files_delay_and_candidates():

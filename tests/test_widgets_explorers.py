@@ -65,7 +65,7 @@ def test_fault_set_checkbox_switches_to_every_fault_parameter() -> None:
 def test_diagnosis_summary_explains_a_band_below_the_noise_floor() -> None:
     low = diagnosis.knob_summary(diagnosis.run_scenario("large_leak", duration=20.0))
     assert "no effect there" in low["band"]
-    assert low["alarm"].startswith("first at 10.02 s on P2")
+    assert low["alarm"].startswith("first at 10.04 s on P2")
     assert low["candidates"] == "Irad_out+, Rleak-"
     wide = diagnosis.knob_summary(diagnosis.run_scenario("large_leak", duration=20.0,
                                                          slope_threshold=100.0))

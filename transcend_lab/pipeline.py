@@ -48,7 +48,7 @@ Examples
 >>> rec = tl.testbed.simulate('large_leak', seed=0, duration=30.0)
 >>> run = diagnose_recording(rec, assumptions='paper')       # the paper's Fig. 5
 >>> run.trace.detected_at, [str(f) for f in run.result.candidates]
-(10.02, ['Irad_out+', 'Rleak-'])
+(10.04, ['Irad_out+', 'Rleak-'])
 >>> [str(f) for f in diagnose_recording(rec).result.candidates]   # robust (default)
 ['Irad_out+', 'Irad_out-', 'Rhose_up-', 'Rleak-', 'Rrad+']
 >>> to_json(run.result, run.trace)['steps'][0]['features']['P2']
@@ -70,7 +70,7 @@ from .diagnosis.report import format_text, to_json
 from .diagnosis.signatures import jump_measurements as model_jump_signals
 from .model.loader import ModelFile, load_model
 from .model.tcg import TemporalCausalGraph
-from .monitor import MonitorConfig, SymbolTrace, signal_to_symbol
+from .monitor import OUTLIER_CLIP, MonitorConfig, SymbolTrace, signal_to_symbol
 from .systems import model_path
 from .systems.cooling.identification import SIGNALS as _COOLING_SIGNALS
 from .systems.cooling.identification import CalibrationError
@@ -241,8 +241,8 @@ class Assumptions:
 
     The paper's method assumes abrupt faults and a model whose every sign holds.
     Measured over plants that differ from the model and faults that develop over
-    seconds (the evaluation sweep), four assumptions decide whether the true
-    fault survives; :data:`ROBUST` (the default of :func:`diagnose`,
+    seconds (the evaluation sweep), the attributes below decide whether the true
+    fault survives and whether fault-free data stay silent; :data:`ROBUST` (the default of :func:`diagnose`,
     :func:`diagnose_recording`, the command line and the evaluation) relaxes
     each on physical grounds; :data:`PAPER` keeps the paper's, under which its
     Fig. 5 and Fig. 6 results come out exactly (docs/signals.md section 10).
@@ -270,6 +270,10 @@ class Assumptions:
     reference_correction : bool
         The two-sample GLR: the nominal mean is an estimate from the nominal window
         (``MonitorConfig(reference_correction=)``).
+    outlier_clip : float or None
+        The GLR decides on residuals clipped at this many noise sigmas, so that
+        an outlier the median filter lets through cannot raise an alarm alone
+        (``MonitorConfig(glr_clip=)``).
 
     Examples
     --------
@@ -285,6 +289,7 @@ class Assumptions:
     development_time: float = DEVELOPMENT_TIME
     suspend_settled: bool = True
     reference_correction: bool = True
+    outlier_clip: float | None = OUTLIER_CLIP
 
     def model(self, **options: Any) -> TemporalCausalGraph:
         """The cooling model under these assumptions (other options passed through)."""
@@ -316,7 +321,7 @@ ROBUST = Assumptions()
 #: compensatory, inverse and reverse responses.
 PAPER = Assumptions(jump_resolution=None, ringing_resolution=None, negligible_as="drop",
                     development_time=0.0,
-                    suspend_settled=False, reference_correction=False)
+                    suspend_settled=False, reference_correction=False, outlier_clip=None)
 
 
 def diagnose_recording(recording: Recording | str | os.PathLike[str] | pd.DataFrame,
@@ -392,7 +397,7 @@ def diagnose_recording(recording: Recording | str | os.PathLike[str] | pd.DataFr
         raise TypeError(f"model: expected a TemporalCausalGraph, got {type(tcg).__name__}")
     cfg = monitor_config_for(rec, tcg, config, source=src)
     cfg = replace(cfg, suspend_settled=a.suspend_settled,
-                  reference_correction=a.reference_correction)
+                  reference_correction=a.reference_correction, glr_clip=a.outlier_clip)
     trace = signal_to_symbol(rec, cfg)
     engine = Transcend(tcg, order=order, strict_jumps=strict_jumps, horizon=horizon,
                        development_time=a.development_time,

@@ -73,7 +73,7 @@ lengths later (Sec. IV).
 
 from __future__ import annotations
 
-from .config import ARL_INFLATION, MonitorConfig, samples_per_step
+from .config import ARL_INFLATION, OUTLIER_CLIP, MonitorConfig, samples_per_step
 from .nominal import nominal_statistics
 from .signal import SignalMonitorResult, monitor_signal
 from .trace import COLUMNS, SymbolTrace
@@ -81,4 +81,4 @@ from .transform import signal_to_symbol
 
 __all__ = ["MonitorConfig", "SignalMonitorResult", "SymbolTrace", "monitor_signal",
            "signal_to_symbol", "nominal_statistics", "ARL_INFLATION", "COLUMNS",
-           "samples_per_step"]
+           "samples_per_step", "OUTLIER_CLIP"]

@@ -21,7 +21,7 @@ from ..core.checks import is_int as _is_int
 from ..core.checks import is_real as _is_real
 from ..signals.arl import glr_threshold
 
-__all__ = ["MonitorConfig", "ARL_INFLATION", "samples_per_step", "BASELINES"]
+__all__ = ["MonitorConfig", "ARL_INFLATION", "samples_per_step", "BASELINES", "OUTLIER_CLIP"]
 
 #: Predictors of the nominal value the residual is taken against (docs/signals.md
 #: section 12): ``'constant'`` the nominal-window mean (the paper), ``'tracking'`` a
@@ -42,6 +42,11 @@ def is_real_positive(v: object) -> bool:
 #: ``arl0 / inflation`` to give ``arl0``.  Extrapolated to the default
 #: h = 13.8 the ratio may be 10-20 % larger (false alarms a little rarer).
 ARL_INFLATION: Mapping[int, float] = MappingProxyType({1: 1.0, 3: 3.8, 5: 6.6, 7: 9.8})
+
+#: The robust assumptions' ``glr_clip`` [noise sigmas]: Huber's usual 1.345 costs
+#: 5 % efficiency on Gaussian noise; at 3 sigma the loss is below 1 %, and a single
+#: clipped sample adds 4.5 to a statistic whose threshold is about 20.
+OUTLIER_CLIP = 3.0
 
 
 def _check_per_signal(name: str, value: object, check, expected: str) -> object:
@@ -72,19 +77,21 @@ class MonitorConfig:
     step_time : float, default 1.0
         Diagnosis step in seconds; a multiple of the sample time (Sec. III:
         "symbolic feature values are computed every second").
-    false_alarm_interval : float, default 86400.0
+    false_alarm_interval : float, default 31536000.0
         Design mean time between false alarms, in seconds **per signal**, from
         which the GLR threshold is set (via ``glr_threshold`` and
-        :data:`ARL_INFLATION`).  One day per signal: with four sensors the
-        system false-alarms about once in six hours of fault-free running,
-        while the threshold (h = 13.8 at 50 Hz, window 250) is only 1.32 times
-        that for one per hour (10.5); delay grows about in proportion to h.
-        Measured at the defaults (white noise, sigma from 40 s of nominal
-        data, 100 runs each; mean delay from the change to the alarm): step
-        of 0.5 sigma 143 samples ('?' in 3 %), 1 sigma 37 samples (0.73 s,
-        '?' in 77 %), 2 sigma 9.2, 3 sigma 4.4 ('?' in 100 %); ramps of 0.02
-        and 0.005 sigma/sample 63 and 162 samples ('?' in 0 %); sign right
-        in 100 %.
+        :data:`ARL_INFLATION`).  One year per signal (365 days): every alarm
+        starts a diagnosis, and with four sensors one per day per signal (the
+        earlier default, h = 13.8) meant a false diagnosis every six hours of
+        fault-free running, three in the evaluation's 600 nominal runs
+        (docs/evaluation.md section 7).  At 50 Hz, window 250, h = 19.9: 1.9
+        times that for one per hour (10.5); delay grows about in proportion
+        to h.  Measured at the defaults (white noise, sigma from 40 s of
+        nominal data, 100 runs each; mean delay from the change to the alarm;
+        one per day in brackets): step of 0.5 sigma 221 samples (138), 1
+        sigma 52 samples, 1.04 s (35; '?' in 47 %, 84 %), 2 sigma 13.4 (9.5),
+        3 sigma 6.3 (4.5; '?' in 100 %); ramps of 0.02 and 0.005 sigma/sample
+        74 and 183 samples (64, 158; '?' in 0-1 %); sign right in 100 %.
     threshold : float or None, default None
         GLR threshold ``h`` given directly (overrides ``false_alarm_interval``).
     glr_window : int or None, default 250
@@ -173,6 +180,17 @@ class MonitorConfig:
         (docs/signals.md section 2).  Applies to an estimated nominal value with
         ``baseline='constant'`` and a finite ``glr_window``; False is the paper's
         GLR, the pipeline's robust assumptions turn it on.
+    glr_clip : float or None, default None
+        Clip the residual at ``+-glr_clip`` sigma before the GLR decides
+        (Huber's score, Huber 1964): a sample can add at most ``glr_clip**2 / 2``
+        to the statistic, so an outlier that passes the median filter (three
+        spikes of one sign within its five samples) cannot raise an alarm on its
+        own, while a lasting change still does after ``2 h / glr_clip**2``
+        samples (5 at h = 19.9 and 3 sigma: 0.1 s at 50 Hz).  For Gaussian noise
+        the clipped statistic loses under 1 % of its efficiency at 3 sigma.  The
+        symbols, the shift estimate and the '?' test use the unclipped residual.
+        None is the paper's GLR; the pipeline's robust assumptions use 3
+        (docs/signals.md section 4).
     nominal_window : (float, float) or None, default None
         Fault-free stretch ``[t0, t1]`` in seconds; overrides the recording's
         ``meta['nominal_window']``.
@@ -242,7 +260,7 @@ class MonitorConfig:
 
     median_length: int = 5
     step_time: float = 1.0
-    false_alarm_interval: float = 86400.0
+    false_alarm_interval: float = 31536000.0
     threshold: float | None = None
     glr_window: int | None = 250
     arl_inflation: float | None = None
@@ -260,6 +278,7 @@ class MonitorConfig:
     suspend: bool | Mapping[str, bool] = True
     suspend_settled: bool = False
     reference_correction: bool = False
+    glr_clip: float | None = None
     nominal_window: tuple[float, float] | None = None
     signals: tuple[str, ...] | None = None
     nominal: Mapping[str, float] | None = field(default=None)
@@ -349,6 +368,8 @@ class MonitorConfig:
         if self.noise_batch_s is not None:
             pos_real("noise_batch_s", " (seconds)")
         int_at_least("horizon", 0, allow_none=True)
+        if self.glr_clip is not None:
+            pos_real("glr_clip", " (noise sigmas)")
         for flag in ("suspend_settled", "reference_correction"):
             if not isinstance(getattr(self, flag), (bool, np.bool_)):
                 raise ValueError(f"{flag}: expected a bool, got {getattr(self, flag)!r}")

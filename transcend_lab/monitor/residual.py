@@ -123,7 +123,8 @@ class Changes:
 def detect_changes(y: np.ndarray, start: int, level: float, sigma: float, threshold: float,
                    window: int | None, *, kind: str = "constant", gain: float = 0.0,
                    missing: np.ndarray | None = None, continuing: bool = False,
-                   settle: int = 0, rebase: int = 1, reference: int | None = None) -> Changes:
+                   settle: int = 0, rebase: int = 1, reference: int | None = None,
+                   clip: float | None = None) -> Changes:
     """GLR detection on ``y - prediction`` from ``start`` on, optionally continuing.
 
     Parameters
@@ -150,6 +151,11 @@ def detect_changes(y: np.ndarray, start: int, level: float, sigma: float, thresh
         Samples ``level`` was estimated from: the first pass is the two-sample
         GLR (:func:`~transcend_lab.signals.glr.glr`); a re-baselined level is
         its own estimate and is not corrected.
+    clip : float, optional
+        The GLR decides on the residual clipped at ``+-clip * sigma`` (Huber's
+        score, ``MonitorConfig.glr_clip``); the shift of an alarm is the mean of the
+        unclipped residual from its onset to the alarm when it has the sign the
+        clipped test found (else the clipped estimate).
 
     Returns
     -------
@@ -166,7 +172,8 @@ def detect_changes(y: np.ndarray, start: int, level: float, sigma: float, thresh
         pred = predict_nominal(y, s, lev, kind, gain, miss)
         r = y[s:] - pred
         r[miss[s:]] = 0.0
-        res = glr(r, 0.0, sigma, threshold, window=window,
+        test = r if clip is None else np.clip(r, -clip * sigma, clip * sigma)
+        res = glr(test, 0.0, sigma, threshold, window=window,
                   reference=reference if s == start else None)
         stat[s:] = res.statistic
         if res.alarm is None:
@@ -180,7 +187,11 @@ def detect_changes(y: np.ndarray, start: int, level: float, sigma: float, thresh
         if not alarms:
             first_pred[s:a + 1] = pred[:a + 1 - s]
             first_pred[a + 1:] = pred[a - s]
-        alarms.append(ChangeAlarm(a, s + int(res.onset), float(res.shift)))
+        shift = float(res.shift)
+        if clip is not None:  # the size from the unclipped residual, the sign the test's
+            raw = float(np.mean(r[int(res.onset):int(res.alarm) + 1]))
+            shift = raw if raw * shift > 0 else shift
+        alarms.append(ChangeAlarm(a, s + int(res.onset), shift))
         if not continuing:
             break
         b0 = a + 1 + int(settle)

@@ -217,7 +217,8 @@ def monitor_signal(
                         continuing=cfg.continuing,
                         settle=int(round(cfg.settling_time / dt)),
                         rebase=max(1, int(round(cfg.rebaseline_time / dt))),
-                        reference=reference if _corrected(cfg) else None)
+                        reference=reference if _corrected(cfg) else None,
+                        clip=cfg.glr_clip)
     r = y - ch.prediction
     if miss.any():
         r[miss] = 0.0

@@ -43,6 +43,7 @@ from ...core.symbols import Fault
 from ...model.tcg import TemporalCausalGraph
 from ...monitor import MonitorConfig
 from ...pipeline import Assumptions, diagnose_recording
+from ...signals.glr import glr
 from ...signals.median import median_filter
 from ...systems.cooling.constants import FAULT_PARAMETERS, SENSORS, PlantParams
 from ...systems.cooling.testbed import SCENARIOS, simulate, steady_state
@@ -72,7 +73,7 @@ _REASON_RULES: tuple[tuple[re.Pattern[str], str], ...] = (
 COLUMNS: tuple[str, ...] = (
     "run_id", "scenario", "fault", "size_factor", "size", "size_unit", "noise", "seed",
     "draw", "mismatch", "duration", "pre_fault", "noise_seed", "fault_time", "x0",
-    "effect_snr", "status", "error_stage", "error",
+    "effect_snr", "effect_h", "status", "error_stage", "error",
     "covered", "detected", "outcome", "detected_at", "detection_time_s",
     "isolation_time_s", "first_symbols", "candidates", "n_candidates", "generated",
     "kept", "exact", "classification_error", "utility", "final_step", "lost_step",
@@ -200,28 +201,63 @@ def _timing(spec: RunSpec) -> dict[str, float]:
     return kw
 
 
-def _effect_snr(spec: RunSpec, kw: dict[str, Any]) -> float:
-    """Largest noise-free deviation of a sensor after the fault, in its noise sigmas.
+def _clean_deviations(spec: RunSpec, kw: dict[str, Any]) -> dict[str, np.ndarray]:
+    """Each sensor's noise-free, median-filtered deviation after the fault, per sample.
 
-    The run's own plant and fault, simulated without noise (the plant trajectory is
-    the testbed's cached one) and passed through the monitor's median filter (so a
-    transient shorter than the filter's reach, such as the inertance ringing of
-    docs/cooling_model.md section 10, counts as what the monitor can see of it);
-    each sensor's deviation from its reading at the fault time, over the run,
-    divided by ``noise x sigma`` of that sensor.  Below about
-    0.5 (the monitor's smallest detectable shift for the default GLR window) an
-    alarm cannot be the fault's doing.
+    The run's own plant and fault simulated without noise (the plant trajectory is the
+    testbed's cached one), passed through the monitor's median filter (so a transient
+    shorter than the filter's reach, such as the inertance ringing of
+    docs/cooling_model.md section 10, counts as what the monitor can see of it), minus
+    the reading at the fault time, from the fault on.
     """
     clean = simulate(spec.scenario, seed=0, **{**kw, "noise_scale": 0.0})
-    t = clean.time
-    k = int(np.searchsorted(t, float(clean.fault["time"])))
-    best = 0.0
+    k = int(np.searchsorted(clean.time, float(clean.fault["time"])))
+    out = {}
     for spec_s in SENSORS:
-        if spec_s.name not in clean.frame:
+        if spec_s.name in clean.frame:
+            y = median_filter(clean.frame[spec_s.name].to_numpy(), MonitorConfig.median_length)
+            out[spec_s.name] = y[k:] - y[k]
+    return out
+
+
+def effect_snr(deviations: dict[str, np.ndarray], noise: float) -> float:
+    """Largest noise-free deviation of a sensor, in its noise sigmas (``noise x sigma``).
+
+    Below about 0.5 (the monitor's smallest detectable shift for the default GLR
+    window) an alarm cannot be the fault's doing.
+
+    >>> effect_snr({'P1': np.array([0.0, -0.6, -1.2])}, noise=2.0)
+    2.0
+    """
+    sig = {s.name: s.sigma for s in SENSORS}
+    return max((float(np.max(np.abs(d))) / (noise * sig[m]) for m, d in deviations.items()
+                if d.size), default=0.0)
+
+
+def effect_h(deviations: dict[str, np.ndarray], sigma: dict[str, float], threshold: float,
+             window: int | None, clip: float | None = None) -> float:
+    """The GLR statistic the noise-free effect reaches, as a multiple of the threshold.
+
+    The monitor's decision function (``transcend_lab.signals.glr.glr``, its window, its
+    clipping at ``clip`` sigma) applied to each sensor's noise-free deviation with the
+    noise sigma the monitor estimated for that sensor; the largest value over sensors and
+    samples, divided by ``threshold``.  Below 1 the fault's effect alone does not reach
+    the threshold: a size the monitor is not designed to detect (noise may still carry
+    it over, or hide a larger one).  A transient of a few samples can have a large
+    ``effect_snr`` and a small ``effect_h``: a change in mean needs a lasting shift.
+
+    >>> effect_h({'P1': np.full(50, 1.0)}, {'P1': 0.5}, threshold=20.0, window=250)
+    5.0
+    """
+    best = 0.0
+    for m, d in deviations.items():
+        sg = sigma.get(m)
+        if sg is None or not sg > 0 or d.size == 0:
             continue
-        y = median_filter(clean.frame[spec_s.name].to_numpy(), MonitorConfig.median_length)
-        best = max(best, float(np.max(np.abs(y[k:] - y[k]))) / (spec.noise * spec_s.sigma))
-    return best
+        r = d if clip is None else np.clip(d, -clip * sg, clip * sg)
+        stat = glr(r, 0.0, sg, threshold, window=window).statistic
+        best = max(best, float(np.nanmax(stat)))
+    return best / threshold
 
 
 def _empty_row(spec: RunSpec) -> dict[str, Any]:
@@ -281,8 +317,10 @@ def run_one(spec: RunSpec, model: TemporalCausalGraph | None = None,
                 row.update(status="n/a", error=reason, wall_time_s=time.perf_counter() - t0)
                 return row
         rec = simulate(spec.scenario, seed=spec.noise_seed, **kw)
+        deviations = None
         if sc.fault is not None:
-            row["effect_snr"] = _effect_snr(spec, kw)
+            deviations = _clean_deviations(spec, kw)
+            row["effect_snr"] = effect_snr(deviations, spec.noise)
         elif spec.pre_fault is not None:  # the fault runs' nominal window
             rec = Recording(rec.frame, {**rec.meta,
                                         "nominal_window": list(fault_free_window(spec.pre_fault))})
@@ -302,6 +340,10 @@ def run_one(spec: RunSpec, model: TemporalCausalGraph | None = None,
         return row
     res = run.result
     row["status"] = "ok"
+    if deviations is not None:
+        cfg = run.config.at(rec.sample_time)
+        row["effect_h"] = effect_h(deviations, run.trace.sigma, float(run.trace.threshold),
+                                   cfg.glr_window, cfg.glr_clip)
     true = None if sc.fault is None else Fault.parse(sc.fault)
     row["covered"] = None if true is None else true.param in tcg.params()
     cands = [str(c) for c in res.candidates]

@@ -22,7 +22,7 @@ Examples
 'large_leak: Irad_out+, Rleak-'
 >>> from transcend_lab.lab.widgets.explorer import summary_lines
 >>> summary_lines(fig)[0]
-'alarm: first at 10.02 s on P2 (GLR h = 13.8), detection step 0'
+'alarm: first at 10.04 s on P2 (GLR h = 19.9), detection step 0'
 """
 
 from __future__ import annotations
@@ -45,7 +45,7 @@ from .explorer import add_summary, explorer
 __all__ = ["run_scenario", "show_diagnosis", "diagnosis_explorer", "knob_summary", "slope_bands",
            "show_leak", "leak_dashboard", "DEFAULT_THRESHOLD", "NOISE_MIN"]
 
-#: GLR threshold of the default configuration (one false alarm per day per signal
+#: GLR threshold of the default configuration (one false alarm per year per signal
 #: at the testbed's 50 Hz, window 250; :class:`~transcend_lab.monitor.MonitorConfig`).
 DEFAULT_THRESHOLD: float = MonitorConfig().glr_h(SAMPLE_TIME)
 #: Smallest noise factor of the explorer: the monitor estimates the noise on the
@@ -65,7 +65,7 @@ def run_scenario(scenario: str = "large_leak", glr_threshold: float | None = Non
     scenario : str
         A key of :data:`~transcend_lab.systems.cooling.testbed.SCENARIOS`.
     glr_threshold : float, optional
-        GLR threshold h (None: the default design, one false alarm per day per signal).
+        GLR threshold h (None: the default design, one false alarm per year per signal).
     slope_threshold : float
         Half-width of the '0' slope band [units/s] (the paper's 0.05); the
         monitor widens it to 3 slope-noise standard deviations where needed.

@@ -17,7 +17,7 @@ Examples
 >>> ident[0]['fault'], round(ident[0]['diameter_mm'])
 ('Rleak-', 4)
 >>> from transcend_lab.lab.widgets.explorer import summary_lines
->>> summary_lines(fig)[1].startswith('top: Rleak- 4')
+>>> summary_lines(fig)[1].startswith('top: Rleak- 3.9')
 True
 """
 

@@ -41,7 +41,7 @@ Examples
 ...                          identify=False)
 >>> ident = identify(run.recording, run.result, trace=run.trace)
 >>> [(e['fault'], e['rejected']) for e in ident]  # the robust assumptions' five candidates
-[('Rleak-', False), ('Rrad+', True), ('Irad_out+', True), ('Rhose_up-', True), ('Irad_out-', True)]
+[('Rleak-', False), ('Irad_out+', True), ('Rrad+', True), ('Rhose_up-', True), ('Irad_out-', True)]
 >>> round(ident[0]['diameter_mm'], 1)
 8.0
 """

@@ -71,8 +71,8 @@ class FaultModel:
         The sizes the fault's direction allows.
     ramped : bool
         Whether the change ramps with a fitted duration; inertances change as
-        momentum-conserving steps and leaks open as steps (a hole opens at
-        once; the fitted onset absorbs a short valve travel).
+        momentum-conserving steps, everything else (leaks included: a valve's
+        travel, a crack growing) over a fitted time that may be 0.
     """
 
     fault: str
@@ -177,9 +177,11 @@ def fault_model(fault: Fault | str, opening: float | None = None) -> FaultModel:
         if up:
             raise ValueError(f"{name}: the nominal plant has no open leak ({f.param} is "
                              f"infinite), so {f.param} cannot increase")
-        # a hole opens at once (the onset absorbs a short valve travel): no ramp is fitted
+        # a hole opens over a valve's travel or a crack's growth (0 s: at once): the
+        # pressure falls within a block, so a step model misfits the first 0.2 s by
+        # several sigmas, by how much depending on where the blocks start
         return FaultModel(name, f.param, fld, kind, "leak diameter [mm]", 0.0,
-                          MIN_DIAMETER_MM, MAX_DIAMETER_MM, False)
+                          MIN_DIAMETER_MM, MAX_DIAMETER_MM, True)
     if kind == "factor":
         lo, hi = (1.0, FACTOR_RANGE[1]) if up else (FACTOR_RANGE[0], 1.0)
         return FaultModel(name, f.param, fld, kind, f"factor on {fld}", 1.0, lo, hi,

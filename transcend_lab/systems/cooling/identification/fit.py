@@ -31,6 +31,7 @@ from .settings import (
     SIGNALS,
     START_GAUGES,
     START_ITER,
+    START_LEAK_RAMPS,
     START_RAMPS,
 )
 from .window import _Data
@@ -270,7 +271,11 @@ def _start(prob: _Problem) -> tuple[float, float, float, float]:
     3. a bounded 1-D search of the size at the best ramp;
     4. for a leak, the gauge factors of :data:`START_GAUGES` at that size, and
        if one is better, the size search again there (size and gauge trade
-       off: a lower atmospheric pressure needs a smaller hole).
+       off: a lower atmospheric pressure needs a smaller hole);
+    5. the onset over its whole range at the new size: if it lies in another
+       basin of the water-hammer oscillation and fits better, steps 3 and 4
+       once more from there (the scan's coarse sizes can pick the wrong basin,
+       and the result then depended on where the window started).
 
     The onset of every trial is found by a grid search (it needs no
     simulation): over its whole range in the scan, near the scan's best after.
@@ -284,14 +289,15 @@ def _start(prob: _Problem) -> tuple[float, float, float, float]:
         r = prob.residuals(prob.vector(th, ramp, on, phi))
         return float(r[:prob.data.ybar.size] @ r[:prob.data.ybar.size])
 
-    ramp0 = 0.5 if fm.ramped else 0.0
+    leak = fm.kind == "leak"
+    ramp0 = 0.0 if leak or not fm.ramped else 0.5
     grid = [fm.to_internal(min(max(s, fm.lower), fm.upper)) for s in _start_sizes(fm)]
     costs = [cost(th, ramp0) for th in grid]
     i = int(np.argmin(costs))
     th0, best = grid[i], (costs[i], ramp0)
     if fm.ramped:
         rmax = prob.data.window[1] - prob.data.onset[0]
-        for rp in START_RAMPS:
+        for rp in (START_LEAK_RAMPS if leak else START_RAMPS):
             if rp < rmax:
                 c = cost(th0, rp)
                 if c < best[0]:
@@ -309,16 +315,26 @@ def _start(prob: _Problem) -> tuple[float, float, float, float]:
         return (float(res.x), float(res.fun)) if res.fun < c0 else (th, c0)
 
     c_best = best[0]
-    if b > a:
-        th0, c_best = size_search(0.0, th0, c_best)
     phi0 = 0.0
-    if prob.gauge:
-        for g in START_GAUGES:
-            c = cost(th0, ramp, near, g)
-            if c < c_best:
-                phi0, c_best = g, c
-        if phi0 != 0.0 and b > a:
+    for _ in range(2):   # 5. once more if the size moved the best onset to another basin
+        if b > a:
             th0, c_best = size_search(phi0, th0, c_best)
+        if prob.gauge:
+            phi1 = phi0
+            for g in START_GAUGES:
+                c = cost(th0, ramp, near, g)
+                if c < c_best:
+                    phi1, c_best = g, c
+            if phi1 != phi0 and b > a:
+                phi0 = phi1
+                th0, c_best = size_search(phi0, th0, c_best)
+        on = prob.best_onset(th0, ramp, phi0)
+        if abs(on - seen.get((th0, ramp, phi0), near)) <= _ONSET_LOCAL:
+            break
+        c = cost(th0, ramp, on, phi0)
+        if not c < c_best:
+            break
+        near, c_best = on, c
     return th0, ramp, seen.get((th0, ramp, phi0), near), phi0
 
 

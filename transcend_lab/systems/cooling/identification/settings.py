@@ -11,7 +11,8 @@ from ..constants import SENSORS
 
 __all__ = ["SIGNALS", "WINDOW", "MIN_POST_ALARM", "DRAWS", "MODEL_UNCERTAINTY",
            "TEMPERATURE_UNCERTAINTY", "CALIBRATED", "NOT_PERTURBED", "START_ITER",
-           "START_RAMPS", "START_GAUGES", "FIT_SIMS", "RELATIVE_REJECT", "FTOL", "BLOCK"]
+           "START_RAMPS", "START_LEAK_RAMPS", "START_GAUGES", "FIT_SIMS", "RELATIVE_REJECT",
+           "FTOL", "BLOCK"]
 
 
 #: The measured signals, in the order of the residual blocks.
@@ -40,6 +41,9 @@ _RTOL = 1e-5
 #: [s] tried before it besides 0.5 s (a valve, a jammed part, a clog building up).
 START_ITER: int = 8
 START_RAMPS: tuple[float, ...] = (0.1, 2.0, 8.0)
+#: Opening times [s] a leak's start tries after its scan at 0 (a valve's travel, a crack
+#: growing); a leak that opens over seconds is the slow start of a small leak.
+START_LEAK_RAMPS: tuple[float, ...] = (0.1, 0.5)
 #: Gauge factors (log of the atmospheric pressure's factor) a leak's start also tries.
 START_GAUGES: tuple[float, ...] = (-0.1, 0.1)
 #: Plant simulations of the trust-region fit of a candidate after its start.
