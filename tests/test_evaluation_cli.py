@@ -47,8 +47,10 @@ def test_quick_smoke_covers_every_scenario_and_writes_every_file(
     assert set(runs["scenario"]) == set(SCENARIOS)
     for name in ("runs.parquet", "draws.csv", "lost_runs.csv", "kept_and_size.png",
                  "times.png", "confusion.png", "accuracy_vs_size.png",
-                 "accuracy_vs_noise.png", "lost_by_rule.png"):
+                 "accuracy_vs_noise.png", "detection_vs_effect.png", "lost_by_rule.png"):
         assert (out / name).exists(), name
+    faulty = runs[runs["fault"].notna() & (runs["status"] == "ok")]
+    assert faulty["effect_h"].notna().all() and runs.loc[runs["fault"].isna(), "effect_h"].isna().all()
 
 
 def _free_port() -> int:

@@ -13,6 +13,7 @@ import pytest
 from transcend_lab.core.symbols import Feature, Sym
 from transcend_lab.monitor import (
     COLUMNS,
+    OUTLIER_CLIP,
     MonitorConfig,
     SymbolTrace,
     monitor_signal,
@@ -426,7 +427,7 @@ def test_other_bad_inputs():
 # --------------------------------------------------------------------------- clipping
 def test_clipped_glr_ignores_an_outlier_the_median_lets_through_but_not_a_step():
     """Three spikes of one sign within five samples pass the 5-point median as one sample
-    tens of sigma off: the paper's GLR alarms on it, the clipped one (3 sigma) does not;
+    tens of sigma off: the paper's GLR alarms on it, the clipped one (4 sigma) does not;
     a lasting 3 sigma step still alarms, a few samples later (docs/signals.md section 4)."""
     rng = np.random.default_rng(5)
     n, nom = 6000, (0, 2000)
@@ -435,13 +436,13 @@ def test_clipped_glr_ignores_an_outlier_the_median_lets_through_but_not_a_step()
     x[4000:4005] += [-40.0, -35.0, 0.0, 0.0, -30.0]      # samples 0, 1, 4 of a window of 5
     assert np.min(median_filter(x, 5)[3990:4010]) < -20  # one sample passes the filter
     paper = monitor_signal(x, DT, nom, MonitorConfig(), name="x")
-    robust = monitor_signal(x, DT, nom, MonitorConfig(glr_clip=3.0), name="x")
+    robust = monitor_signal(x, DT, nom, MonitorConfig(glr_clip=OUTLIER_CLIP), name="x")
     assert paper.alarm is not None and 4000 <= paper.alarm <= 4005
     assert robust.alarm is None
     step = noise.copy()
     step[5000:] += 3.0
     a_paper = monitor_signal(step, DT, nom, MonitorConfig(), name="x").alarm
-    clip = monitor_signal(step, DT, nom, MonitorConfig(glr_clip=3.0), name="x")
+    clip = monitor_signal(step, DT, nom, MonitorConfig(glr_clip=OUTLIER_CLIP), name="x")
     assert a_paper is not None and clip.alarm is not None
     assert 0 <= clip.alarm - 5000 <= a_paper - 5000 + 5
     assert clip.shift > 2.0                     # the shift from the unclipped residual

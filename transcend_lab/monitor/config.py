@@ -43,10 +43,12 @@ def is_real_positive(v: object) -> bool:
 #: h = 13.8 the ratio may be 10-20 % larger (false alarms a little rarer).
 ARL_INFLATION: Mapping[int, float] = MappingProxyType({1: 1.0, 3: 3.8, 5: 6.6, 7: 9.8})
 
-#: The robust assumptions' ``glr_clip`` [noise sigmas]: Huber's usual 1.345 costs
-#: 5 % efficiency on Gaussian noise; at 3 sigma the loss is below 1 %, and a single
-#: clipped sample adds 4.5 to a statistic whose threshold is about 20.
-OUTLIER_CLIP = 3.0
+#: The robust assumptions' ``glr_clip`` [noise sigmas]: two samples at the clip add
+#: 2 * 4**2 / 2 = 16 to the statistic, below the default h = 19.9, three add 24: the
+#: GLR ignores what lasts at most two samples (what the 5-point median removes) and
+#: sees what the median passes.  Huber's usual 1.345 costs 5 % efficiency on Gaussian
+#: noise; at 4 sigma the loss is negligible (docs/signals.md section 4).
+OUTLIER_CLIP = 4.0
 
 
 def _check_per_signal(name: str, value: object, check, expected: str) -> object:
@@ -186,11 +188,11 @@ class MonitorConfig:
         to the statistic, so an outlier that passes the median filter (three
         spikes of one sign within its five samples) cannot raise an alarm on its
         own, while a lasting change still does after ``2 h / glr_clip**2``
-        samples (5 at h = 19.9 and 3 sigma: 0.1 s at 50 Hz).  For Gaussian noise
-        the clipped statistic loses under 1 % of its efficiency at 3 sigma.  The
+        samples (3 at h = 19.9 and 4 sigma: 60 ms at 50 Hz).  For Gaussian noise
+        the clipped statistic loses well under 1 % of its efficiency.  The
         symbols, the shift estimate and the '?' test use the unclipped residual.
-        None is the paper's GLR; the pipeline's robust assumptions use 3
-        (docs/signals.md section 4).
+        None is the paper's GLR; the pipeline's robust assumptions use
+        :data:`OUTLIER_CLIP` = 4 (docs/signals.md section 4).
     nominal_window : (float, float) or None, default None
         Fault-free stretch ``[t0, t1]`` in seconds; overrides the recording's
         ``meta['nominal_window']``.

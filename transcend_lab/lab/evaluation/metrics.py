@@ -36,6 +36,7 @@ import numpy as np
 import pandas as pd
 
 __all__ = ["classification_error", "utility", "summarize", "per_scenario", "confusion",
+           "detection_by_effect", "EFFECT_H_BINS",
            "lost_runs", "lost_summary", "accuracy_by", "error_summary", "scenario_table"]
 
 
@@ -277,9 +278,44 @@ def accuracy_by(runs: pd.DataFrame, column: str) -> pd.DataFrame:
                                        "kept_rate", "mean_candidates"])
 
 
+#: Bins of ``effect_h`` (the noise-free effect's GLR statistic over the threshold) for
+#: :func:`detection_by_effect`.
+EFFECT_H_BINS: tuple[float, ...] = (0.0, 0.5, 1.0, 2.0, 5.0, math.inf)
+
+
+def detection_by_effect(runs: pd.DataFrame) -> list[dict[str, Any]]:
+    """Detection of the modelled faults against how detectable their effect is.
+
+    One entry per bin of ``effect_h`` (:data:`EFFECT_H_BINS`; runs without it are left
+    out): ``low``, ``high``, ``runs`` (successful fault runs of faults the model
+    contains), ``missed`` (FN) and ``detection_rate``.  Above 1 the effect alone
+    reaches the monitor's threshold; a miss there is a miss of a detectable fault.
+
+    >>> rows = pd.DataFrame({'fault': ['Rleak-'] * 3, 'status': ['ok'] * 3,
+    ...                      'covered': [True] * 3, 'outcome': ['FN', 'TP', 'TP'],
+    ...                      'effect_h': [0.3, 0.8, 40.0]})
+    >>> [(b['low'], b['runs'], b['missed']) for b in detection_by_effect(rows)]
+    [(0.0, 1, 1), (0.5, 1, 0), (1.0, 0, 0), (2.0, 0, 0), (5.0, 1, 0)]
+    """
+    if "effect_h" not in runs:
+        return []
+    ok = runs[(runs["status"] == "ok") & runs["fault"].notna()]
+    ok = ok[_bool(ok["covered"]) & ok["effect_h"].notna()]
+    e = ok["effect_h"].astype(float)
+    out = []
+    for lo, hi in zip(EFFECT_H_BINS[:-1], EFFECT_H_BINS[1:], strict=True):
+        g = ok[(e > lo) & (e <= hi)] if lo > 0 else ok[e <= hi]
+        missed = int((g["outcome"] == "FN").sum())
+        out.append({"low": lo, "high": hi, "runs": len(g), "missed": missed,
+                    "detection_rate": _rate(len(g) - missed, len(g))})
+    return out
+
+
 def _clean(x: Any) -> Any:
     if isinstance(x, dict):
         return {k: _clean(v) for k, v in x.items()}
+    if isinstance(x, list):
+        return [_clean(v) for v in x]
     if isinstance(x, float) and not math.isfinite(x):
         return None
     return x
@@ -295,7 +331,8 @@ def summarize(runs: pd.DataFrame) -> dict[str, Any]:
     ``per_scenario`` (the same block for each scenario), ``confusion``
     (:func:`confusion`), ``lost`` (:func:`lost_summary`), ``errors_by_scenario``
     (:func:`error_summary`), ``not_applicable_by_scenario`` (the runs whose fault
-    this plant cannot have, ``error_summary(runs, 'n/a')``); with fault
+    this plant cannot have, ``error_summary(runs, 'n/a')``),
+    ``detection_by_effect`` (:func:`detection_by_effect`); with fault
     identification also ``top1_rate``, ``median_size_error`` and
     ``interval_coverage``.  Rates are fractions in [0, 1], None where nothing was
     counted.
@@ -330,6 +367,8 @@ def summarize(runs: pd.DataFrame) -> dict[str, Any]:
     if "error" in runs:
         out["errors_by_scenario"] = error_summary(runs)
         out["not_applicable_by_scenario"] = error_summary(runs, "n/a")
+    if "effect_h" in runs:
+        out["detection_by_effect"] = detection_by_effect(runs)
     return _clean(out)
 
 

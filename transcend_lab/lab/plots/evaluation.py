@@ -24,6 +24,7 @@ Examples
 
 from __future__ import annotations
 
+import math
 from collections.abc import Mapping, Sequence
 from typing import Any
 
@@ -32,9 +33,10 @@ import numpy as np
 import pandas as pd
 from matplotlib.figure import Figure
 
-from ..evaluation.metrics import accuracy_by, lost_runs
+from ..evaluation.metrics import accuracy_by, detection_by_effect, lost_runs
 
 __all__ = ["plot_kept_and_size", "plot_times", "plot_confusion", "plot_accuracy", "plot_lost",
+           "plot_detectability",
            "plot_scaling", "study_figures"]
 
 
@@ -143,6 +145,45 @@ def plot_accuracy(runs: pd.DataFrame, column: str = "size_factor") -> Figure:
     return fig
 
 
+def plot_detectability(runs: pd.DataFrame) -> Figure:
+    """Detection rate against ``effect_h``, the noise-free effect over the threshold.
+
+    Every successful run of a fault the model contains, one point per run (jittered
+    vertically: detected at 1, missed at 0) and the detection rate per bin of
+    ``effect_h`` (:data:`~transcend_lab.lab.evaluation.metrics.EFFECT_H_BINS`).  Right of
+    the dashed line the fault's effect alone reaches the monitor's threshold.
+    """
+    fig, ax = plt.subplots(figsize=(8, 3.8))
+    if "effect_h" not in runs:
+        ax.text(0.5, 0.5, "no effect_h column", ha="center", va="center")
+        ax.set_axis_off()
+        return fig
+    ok = runs[(runs["status"] == "ok") & runs["fault"].notna()]
+    ok = ok[ok["covered"].fillna(False).astype(bool) & ok["effect_h"].notna()]
+    e = np.clip(ok["effect_h"].astype(float).to_numpy(), 1e-3, None)
+    det = (ok["outcome"] == "TP").to_numpy()
+    rng = np.random.default_rng(0)
+    ax.scatter(e, det + rng.uniform(-0.04, 0.04, det.size), s=3, alpha=0.25, color="0.4",
+               label="runs (detected 1, missed 0)")
+    bins = detection_by_effect(ok)
+    xs = [math.sqrt(max(b["low"], 1e-2) * min(b["high"], 1e3)) for b in bins if b["runs"]]
+    ys = [b["detection_rate"] for b in bins if b["runs"]]
+    ax.plot(xs, ys, "o-", color="C0", label="detection rate per bin")
+    for x, b in zip(xs, [b for b in bins if b["runs"]], strict=True):
+        ax.annotate(f"{b['missed']}/{b['runs']} missed", (x, b["detection_rate"]),
+                    textcoords="offset points", xytext=(4, -12), fontsize=7)
+    ax.axvline(1.0, color="k", ls="--", lw=1, label="effect reaches the threshold")
+    ax.set_xscale("log")
+    ax.set_ylim(-0.1, 1.1)
+    ax.set_xlabel("effect_h: noise-free GLR statistic of the fault's effect / threshold h")
+    ax.set_ylabel("detected")
+    ax.set_title("detection against detectability (faults in the model)")
+    ax.legend(fontsize=7, loc="center right")
+    ax.grid(alpha=0.3)
+    fig.tight_layout()
+    return fig
+
+
 def plot_lost(runs: pd.DataFrame) -> Figure:
     """Lost runs (a detected modelled fault refuted) by scenario and refuting rule@signal."""
     lost = lost_runs(runs)
@@ -198,5 +239,6 @@ def study_figures(runs: pd.DataFrame, metrics: Mapping[str, Any]) -> dict[str, F
         "confusion": plot_confusion(metrics["confusion"]),
         "accuracy_vs_size": plot_accuracy(runs, "size_factor"),
         "accuracy_vs_noise": plot_accuracy(runs, "noise"),
+        "detection_vs_effect": plot_detectability(runs),
         "lost_by_rule": plot_lost(runs),
     }
