@@ -14,7 +14,8 @@ Used by ``conftest.py`` and ``test_notebooks_in_browser.py`` in this folder.  Th
   widget", widgets stuck at "Loading widget...").
 * Explorers: :meth:`NotebookPage.explorers` lists every ``.widget-interact`` and
   its controls; :meth:`NotebookPage.exercise_slider` moves a slider's handle to its
-  end (focus + End) and start (Home), waits for the kernel to redraw, and reports
+  end (focus + End) and start (Home), waits for the redraw (new output in the page,
+  the kernel idle again, the new figure shown: DOM conditions, no fixed sleeps), reports
   whether the displayed figure (the last ``img`` of the explorer's
   ``.widget-output``) changed each time, then types the original value back into
   the readout.  Dropdowns, checkboxes and multiple selections get
@@ -41,6 +42,7 @@ import sys
 import time
 import urllib.error
 import urllib.request
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -72,7 +74,7 @@ RUN_ALL_TIMEOUT = float(os.environ.get("TRANSCEND_BROWSER_RUN_TIMEOUT", 300))
 WIDGETS_RENDER_TIMEOUT = 20
 REDRAW_TIMEOUT = 60  # kernel busy after a knob moved
 VALUE_CHANGE_TIMEOUT = 1.5  # the readout follows a key press at once
-DISPLAY_SETTLE_TIMEOUT = 1.0  # kernel idle (REST) -> its output in the page: measured < 0.2 s
+DISPLAY_SETTLE_TIMEOUT = 1.0  # kernel idle (REST) -> its figure in the page: measured < 0.2 s
 
 TRACEBACK = "Traceback (most recent call last)"
 WIDGET_ERROR = "Error displaying widget"
@@ -342,7 +344,8 @@ class Step:
     value_after: str | None
     value_changed: bool
     kernel_ran: bool = False
-    kernel_seconds: float | None = None
+    kernel_seconds: float | None = None  # from the change to the kernel idle again (REST)
+    seconds: float | None = None  # the whole step, from the change to the figure read back
     figure_before: str | None = None  # a short digest of the img src (None: no figure shown)
     figure_after: str | None = None
     redrawn: bool = False  # a new output node appeared in the explorer's output
@@ -533,6 +536,24 @@ _JS_VALUE = r"""(id) => {
 }"""
 
 
+_JS_VALUE_CHANGED = "([id, before]) => (" + _JS_VALUE + ")(id) !== before"
+
+# An explorer's output area has new nodes (the kernel ran the change) and the kernel
+# indicator is idle (it goes busy before the first output of a run and idle after its
+# last one), or the explorer is gone.
+_JS_OUTPUT_SETTLED = r"""(i) => {
+  const w = document.querySelector(`[data-bt-explorer="${i}"]`);
+  const ind = document.querySelector('.jp-NotebookPanel .jp-Notebook-ExecutionIndicator');
+  if (!w) return true;
+  const fresh = Array.from(w.querySelectorAll('.widget-output .jp-OutputArea-output'))
+      .some(o => !o.dataset.btSeen);
+  return fresh && !!ind && ind.dataset.status === 'idle';
+}"""
+
+# The explorer shows a figure drawn after the last _JS_MARK.
+_JS_FIGURE_FRESH = "(i) => { const f = (" + _JS_FIGURE + ")(i); return f.missing || f.fresh; }"
+
+
 _SUMMARY_LINE = re.compile(r"^([a-z][a-z ]{0,30}): (.+)$")
 
 
@@ -576,13 +597,33 @@ class NotebookPage:
         self.kernel_id: str | None = None
         self.run_seconds: float | None = None
         self.run_attempts = 0
+        self._run_started: float | None = None
+        #: called while this page waits for its kernel (Run All, a redraw), so the caller
+        #: can meanwhile drive other pages (start their Run All)
+        self.idle: Callable[[], None] | None = None
+        #: wall seconds spent per phase on this page ("steps", "screenshots")
+        self.timings: dict[str, float] = {"steps": 0.0, "screenshots": 0.0}
         self._shot = 0
 
     # ---- open, run
-    def open(self) -> NotebookPage:
+    def open(self, wait: bool = True) -> NotebookPage:
+        """Load the notebook in JupyterLab; with ``wait``, until the notebook is shown
+        (else the browser goes on loading it while the caller drives another page)."""
         self.page.goto(self.server.url(self.name), wait_until="domcontentloaded")
-        self.page.wait_for_selector(".jp-NotebookPanel .jp-Notebook", timeout=60_000)
+        if wait:
+            self.wait_notebook_shown()
         return self
+
+    def wait_notebook_shown(self) -> None:
+        self.page.wait_for_selector(".jp-NotebookPanel .jp-Notebook", timeout=60_000)
+
+    def kernel_ready_now(self) -> bool:
+        """Whether :meth:`wait_kernel_ready` would return at once (checks, never waits)."""
+        if not self.page.evaluate(_JS_KERNEL_READY):
+            return False
+        s = self.server.session(self.name)
+        return bool(s and s["kernel"].get("connections", 0) >= 1
+                    and s["kernel"].get("execution_state") == "idle")
 
     def wait_kernel_ready(self, timeout: float = KERNEL_READY_TIMEOUT) -> str:
         """A connected, idle kernel: the status bar's kernel item says Idle (not "No
@@ -606,28 +647,52 @@ class NotebookPage:
         page.locator(".lm-MenuBar-item", has_text=re.compile(r"^Run$")).click()
         page.locator(".lm-Menu-item[data-command='runmenu:run-all']").click()
 
-    def run_all(self, timeout: float = RUN_ALL_TIMEOUT) -> float:
-        """Run All Cells; retried when no cell gets queued (the click raced the kernel).
-        Returns the seconds from the click to completion."""
+    def start_run_all(self) -> None:
+        """Click Run All Cells and return once a cell is queued; retried when none is (the
+        click raced the kernel).  :meth:`finish_run_all` waits for the end, so another
+        page can be driven meanwhile."""
         from playwright.sync_api import TimeoutError as PWTimeout
 
         for attempt in range(1, RUN_ALL_ATTEMPTS + 1):
             self.run_attempts = attempt
             self.wait_kernel_ready()
-            t0 = time.monotonic()
+            self._run_started = time.monotonic()
             self._click_run_all()
             try:
                 self.page.wait_for_function(_JS_STARTED, timeout=RUN_ALL_START_TIMEOUT * 1000,
                                             polling=100)
-                break
+                return
             except PWTimeout:
                 if attempt == RUN_ALL_ATTEMPTS:
                     raise TimeoutError(f"{self.name}: Run All never started "
                                        f"({RUN_ALL_ATTEMPTS} attempts)") from None
-        self.page.wait_for_function(_JS_DONE, timeout=timeout * 1000, polling=250)
-        self.run_seconds = time.monotonic() - t0
+
+    def finish_run_all(self, timeout: float = RUN_ALL_TIMEOUT) -> float:
+        """Wait until the Run All begun by :meth:`start_run_all` is done and its widgets
+        are rendered, calling :attr:`idle` about every half second meanwhile.  Returns
+        the seconds from the click to completion."""
+        from playwright.sync_api import TimeoutError as PWTimeout
+
+        assert self._run_started is not None, "start_run_all first"
+        deadline = time.monotonic() + timeout
+        while True:
+            try:
+                self.page.wait_for_function(_JS_DONE, timeout=500 if self.idle else timeout * 1000,
+                                            polling=100)
+                break
+            except PWTimeout:
+                if self.idle is None or time.monotonic() > deadline:
+                    raise
+                self.idle()
+        self.run_seconds = time.monotonic() - self._run_started
         self.wait_widgets_rendered()
         return self.run_seconds
+
+    def run_all(self, timeout: float = RUN_ALL_TIMEOUT) -> float:
+        """Run All Cells and wait for completion (:meth:`start_run_all`, then
+        :meth:`finish_run_all`).  Returns the seconds from the click to completion."""
+        self.start_run_all()
+        return self.finish_run_all(timeout)
 
     def wait_widgets_rendered(self, timeout: float = WIDGETS_RENDER_TIMEOUT) -> bool:
         """Wait until no output says "Loading widget..."; False if some still does."""
@@ -656,11 +721,14 @@ class NotebookPage:
         self.shots_dir.mkdir(parents=True, exist_ok=True)
         self._shot += 1
         path = self.shots_dir / f"{self.stem}__e{explorer}__{self._shot:02d}_{_slug(what)}.png"
+        t0 = time.monotonic()
         try:
             self.page.locator(f'[data-bt-explorer="{explorer}"]').screenshot(
                 path=str(path), timeout=10_000, animations="disabled")
         except Exception:  # noqa: BLE001 - a screenshot is evidence, never the verdict
             return None
+        finally:
+            self.timings["screenshots"] += time.monotonic() - t0
         return str(path.relative_to(self.shots_dir))
 
     def _figure(self, explorer: int) -> dict[str, Any]:
@@ -669,50 +737,68 @@ class NotebookPage:
     def _value(self, control_id: str) -> str | None:
         return self.page.evaluate(_JS_VALUE, control_id)
 
+    def _wait_js(self, script: str, arg: Any, timeout: float, polling: int = 50) -> bool:
+        """Wait until ``script(arg)`` is truthy in the page; False after ``timeout`` s."""
+        from playwright.sync_api import TimeoutError as PWTimeout
+
+        try:
+            self.page.wait_for_function(script, arg=arg, timeout=timeout * 1000,
+                                        polling=polling)
+            return True
+        except PWTimeout:
+            return False
+
+    def _wait_value_change(self, control_id: str, before: str | None) -> str | None:
+        """The control's value once it differs from ``before`` (or after
+        :data:`VALUE_CHANGE_TIMEOUT`, unchanged)."""
+        self._wait_js(_JS_VALUE_CHANGED, [control_id, before], VALUE_CHANGE_TIMEOUT, polling=20)
+        return self._value(control_id)
+
     def _last_activity(self) -> str | None:
         assert self.kernel_id is not None
         return self.server.kernel(self.kernel_id).get("last_activity")
 
     def _step(self, explorer: int, control_id: str, action: str, do: Any) -> Step:
         """Do one change of a control and wait for the explorer to settle."""
+        t0 = time.monotonic()
+        step = self._do_step(explorer, control_id, action, do)
+        step.seconds = round(time.monotonic() - t0, 2)
+        self.timings["steps"] += step.seconds
+        return step
+
+    def _do_step(self, explorer: int, control_id: str, action: str, do: Any) -> Step:
         before_value = self._value(control_id)
         fig = self._figure(explorer)
         self.page.evaluate(_JS_MARK, explorer)
         activity = self._last_activity()
         do()
         # 1. the control shows the new value at once (else nothing was sent)
-        deadline = time.monotonic() + VALUE_CHANGE_TIMEOUT
-        value = self._value(control_id)
-        while value == before_value and time.monotonic() < deadline:
-            time.sleep(0.05)
-            value = self._value(control_id)
+        value = self._wait_value_change(control_id, before_value)
         step = Step(action, before_value, value, value != before_value,
                     figure_before=_digest(fig["src"]),
                     summary_before=parse_summary(fig["text"]))
         if not step.value_changed:
             step.figure_after = step.figure_before
             return step
-        # 2. the kernel received the change and is idle again (REST: iopub activity)
         t0 = time.monotonic()
-        while time.monotonic() - t0 < REDRAW_TIMEOUT:
+        if self.idle is not None:  # the kernel is busy with the change
+            self.idle()
+        # 2. new output in the explorer and the page's kernel indicator idle again
+        self._wait_js(_JS_OUTPUT_SETTLED, explorer, REDRAW_TIMEOUT)
+        # 3. the kernel did receive the change and is idle (REST: iopub activity)
+        while True:
             k = self.server.kernel(self.kernel_id)  # type: ignore[arg-type]
             if k.get("last_activity") != activity and k.get("execution_state") == "idle":
                 step.kernel_ran = True
                 step.kernel_seconds = round(time.monotonic() - t0, 2)
                 break
-            time.sleep(0.1)
-        # 3. the page shows the new output (or we give up after a short while)
-        deadline = time.monotonic() + DISPLAY_SETTLE_TIMEOUT
-        while True:
-            now = self._figure(explorer)
-            fresh_nodes = self.page.evaluate(_JS_OUTPUT_NODES_FRESH, explorer)
-            if now["src"] != fig["src"] or now["fresh"] or fresh_nodes \
-                    or time.monotonic() > deadline:
+            if time.monotonic() - t0 > REDRAW_TIMEOUT:
                 break
             time.sleep(0.05)
-        if now["fresh"] or fresh_nodes:
-            time.sleep(0.15)  # let the output area finish (an img can follow its text)
-            now = self._figure(explorer)
+        # 4. the new figure is in the page (an img follows the summary text it prints)
+        self._wait_js(_JS_FIGURE_FRESH, explorer, DISPLAY_SETTLE_TIMEOUT)
+        now = self._figure(explorer)
+        fresh_nodes = self.page.evaluate(_JS_OUTPUT_NODES_FRESH, explorer)
         step.redrawn = bool(now["fresh"] or fresh_nodes)
         step.figure_after = _digest(now["src"])
         step.traceback = _traceback_summary(now["text"])
@@ -806,6 +892,14 @@ def chromium_path() -> str | None:
         if cand and Path(cand).exists():
             return cand
     return None
+
+
+def skab_missing(stem: str) -> list[str]:
+    """The benchmark (SKAB) files notebook ``stem`` needs that are not in the data cache
+    (``transcend_lab.datasets.missing_for_notebook``); [] for the other notebooks."""
+    from transcend_lab import datasets
+
+    return datasets.missing_for_notebook(SOURCE_ROOT / "notebooks" / f"{stem}.ipynb")
 
 
 def playwright_missing() -> str | None:

@@ -21,7 +21,8 @@ import pytest
 
 from . import lab
 
-pytestmark = [pytest.mark.browser, pytest.mark.slow]
+# the notebooks' Run All (test_notebooks_in_browser.py) starts first and runs meanwhile
+pytestmark = [pytest.mark.browser, pytest.mark.slow, pytest.mark.usefixtures("notebooks_ahead")]
 
 DASHBOARD = lab.SOURCE_ROOT / "notebooks" / "dashboard" / "leak_dashboard.ipynb"
 
@@ -68,11 +69,12 @@ def _figure_src(page) -> str | None:
 
 
 def _wait_new_figure(page, old: str | None, timeout_s: float = 60) -> str:
+    """The src of the new figure, once shown; the explorer prints its summary lines
+    before it displays the figure (widgets.explorer.show_figure), so they are there."""
     page.wait_for_function(
         "(old) => { const i = document.querySelectorAll('.widget-output img');"
         " return i.length && i[i.length - 1].src !== old; }", arg=old,
-        timeout=timeout_s * 1000, polling=100)
-    page.wait_for_timeout(300)  # the summary text and the img arrive together
+        timeout=timeout_s * 1000, polling=50)
     return _figure_src(page)
 
 

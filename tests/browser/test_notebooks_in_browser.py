@@ -69,10 +69,10 @@ def _controls(kinds: set[str]) -> list[pytest.param]:
 def _skip_without_data(notebook: str) -> None:
     """A notebook on benchmark files not in the data cache is skipped, with a message, as
     in tests/notebooks (nothing is downloaded in tests)."""
-    from transcend_lab import datasets
-
-    missing = datasets.missing_for_notebook(lab.SOURCE_ROOT / "notebooks" / f"{notebook}.ipynb")
+    missing = lab.skab_missing(notebook)
     if missing:
+        from transcend_lab import datasets
+
         pytest.skip(f"{notebook}: SKAB file(s) {missing} not in the cache "
                     f"{datasets.cache_dir()} (set TRANSCEND_LAB_DATA)")
 
@@ -164,6 +164,7 @@ EXERCISE = "exercises/ex1_derivative_filter"
 
 @pytest.mark.skipif(not (lab.SOURCE_ROOT / "notebooks" / f"{EXERCISE}.ipynb").exists(),
                     reason="no exercise notebook")
+@pytest.mark.uses_notebook(EXERCISE)
 def test_exercise_runs_with_its_solution_hidden(notebooks) -> None:
     """One exercise as a student opens it: Run All works before any answer, the check
     says "not answered yet", and the solution cell shows no source until clicked."""
