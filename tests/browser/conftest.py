@@ -328,10 +328,8 @@ def notebooks(request: pytest.FixtureRequest, browser: Any, lab_server: lab.LabS
         yield runs
     finally:
         runs.close_all()
-        path = lab.write_results({"source": str(lab.SOURCE_ROOT), "smoke": lab.SMOKE,
-                                  "chromium": lab.chromium_path(),
-                                  "notebooks": runs.results()})
-        print(f"\nbrowser results: {path}")
+        lab.write_results({"source": str(lab.SOURCE_ROOT), "smoke": lab.SMOKE,
+                           "chromium": lab.chromium_path(), "notebooks": runs.results()})
 
 
 @pytest.fixture(scope="session")
