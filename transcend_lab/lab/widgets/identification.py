@@ -63,15 +63,22 @@ def show_identification(scenario: str = "large_leak", size_factor: float = 1.0,
     size = over["fault_size"]
     fig = plot_ranking(ident, title=f"{scenario}: true {SCENARIOS[scenario].fault}, size "
                                     f"{size:.3g} ({SCENARIOS[scenario].size_unit})")
-    add_summary(fig, _summary(ident, size))
+    add_summary(fig, _summary(ident, size, run.result.detected_at is not None))
     return fig, ident
 
 
-def _summary(ident: list[dict[str, Any]], size: float) -> dict[str, str]:
-    """The explorer's ``key: value`` lines: the truth, the top fault, the ranking."""
+def _summary(ident: list[dict[str, Any]], size: float, detected: bool = True
+             ) -> dict[str, str]:
+    """The explorer's ``key: value`` lines: the truth, the top fault, the ranking.
+
+    >>> _summary([], 2.0, detected=False)['ranking']
+    '(no alarm: nothing to identify)'
+    """
     lines = {"true size": f"{size:.3g}"}
     if not ident:
         lines["top"] = "(nothing identified)"
+        lines["ranking"] = ("(no candidates left to fit)" if detected
+                            else "(no alarm: nothing to identify)")
         return lines
     top = ident[0]
     est, lo_hi = top.get("size_estimate"), top.get("size_interval")
