@@ -325,9 +325,10 @@ def _start(prob: _Problem) -> tuple[float, float, float, float]:
                 c = cost(th0, ramp, near, g)
                 if c < c_best:
                     phi1, c_best = g, c
-            if phi1 != phi0 and b > a:
+            if phi1 != phi0:
                 phi0 = phi1
-                th0, c_best = size_search(phi0, th0, c_best)
+                if b > a:
+                    th0, c_best = size_search(phi0, th0, c_best)
         on = prob.best_onset(th0, ramp, phi0)
         if abs(on - seen.get((th0, ramp, phi0), near)) <= _ONSET_LOCAL:
             break
