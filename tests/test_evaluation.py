@@ -252,8 +252,24 @@ def test_identification_metrics_when_present(hand_table: pd.DataFrame) -> None:
                                                                       5.0]
     m = metrics.summarize(t)
     assert m["top1_rate"] == 0.5
-    assert m["median_size_error"] == pytest.approx((1 / 8 + 4 / 8) / 2)
-    assert m["interval_coverage"] == 0.5
+    assert "top_group_rate" not in m   # a table without the column
+    t["top_group"] = t["top_fault"]
+    t.loc[3, "top_group"] = "Irad_out+ Rleak-"   # the true fault tied with the top one
+    g = metrics.summarize(t)
+    assert g["top1_rate"] == 0.5 and g["top_group_rate"] == 1.0
+    assert g["mean_top_group_size"] == 1.5
+    assert "large_leak_top1_rate" not in g   # no ranking column
+    t["ranking"], t["rejected"] = None, None
+    t.loc[2, ["ranking", "rejected"]] = ["Rleak- Irad_out+", "Irad_out+"]
+    t.loc[3, ["ranking", "rejected"]] = ["Irad_out+ Rleak-", ""]
+    ll = metrics.summarize(t)
+    assert ll["large_leak_top1_rate"] == 0.5          # run 3 ranks Irad_out+ first
+    assert ll["large_leak_spurious_below_rate"] == 0.5
+    assert ll["large_leak_diameter_within_25pct"] == 0.5   # 9.0 mm for 8 mm: within
+    # the size figures only over the run ranked right: Irad_out+'s estimate is an
+    # inertance factor, not a leak diameter
+    assert m["median_size_error"] == pytest.approx(1 / 8)
+    assert m["interval_coverage"] == 1.0
 
 
 def test_accuracy_against_size(hand_table: pd.DataFrame) -> None:
@@ -393,7 +409,12 @@ def test_identification_is_recorded_when_the_result_carries_it() -> None:
 
     row: dict = {}
     run._record_identification(row, Result())
-    assert row == {"top_fault": "Rleak-", "size_estimate": 7.5, "size_lo": 6.0, "size_hi": 9.0}
+    assert row == {"top_fault": "Rleak-", "top_group": "Rleak-", "size_estimate": 7.5,
+                   "size_lo": 6.0, "size_hi": 9.0, "ranking": "Rleak- Irad_out+",
+                   "rejected": ""}
+    Result.identification[0]["indistinguishable_from"] = ["Rblock+"]
+    run._record_identification(row, Result())
+    assert row["top_group"] == "Rblock+ Rleak-"
     empty: dict = {}
     run._record_identification(empty, object())
     assert empty == {}
@@ -429,8 +450,14 @@ def test_a_stuck_thermostat_on_a_saturated_plant_is_not_applicable() -> None:
     assert "runs not applicable (left out of every rate): 1" in runner.format_summary(m)
 
 
-def test_a_run_whose_plant_cannot_be_calibrated_counts_as_not_identified() -> None:
-    # draw 3 of the +-20 % set: 221.9 kPa mean pressure, beyond the calibrated knobs
+def test_a_run_whose_plant_cannot_be_calibrated_counts_as_not_identified(
+        monkeypatch: pytest.MonkeyPatch) -> None:
+    from transcend_lab.systems.cooling.identification import calibration, ranking
+
+    def fail(recording, *args, **kwargs):
+        raise calibration.CalibrationError("recording: calibration failed: (test)")
+
+    monkeypatch.setattr(ranking, "calibrate", fail)
     spec = RunSpec(0, "large_leak", 1.0, 1.0, 0, 3, 0.2, pre_fault=30.0)
     with pytest.warns(RuntimeWarning, match="identification skipped"):
         row = run.run_one(spec, identify=True)

@@ -283,12 +283,34 @@ def test_calibration_reproduces_the_levels_and_keeps_the_cap_closed():
                                              nominal_window=[0.0, 8.0]))
 
 
+def test_calibration_reaches_a_plant_that_sits_at_its_own_cap():
+    # draw 3 of the evaluation's +-20 % set: hot (thermostat fully open) and vented to
+    # its own cap, 222 kPa mean pressure; a capped model could not get there
+    from transcend_lab.lab.evaluation.grid import RunSpec
+
+    plant = RunSpec(0, "nominal", 1.0, 1.0, 0, 3, 0.2).plant()
+    rec = tl.testbed.simulate("nominal", duration=30.0, seed=0, **plant)
+    cal = ci.calibrate(rec)
+    level = 0.5 * (cal.nominal["P1"] + cal.nominal["P2"])
+    assert level > 220.0
+    assert 0.5 * (cal.model["P1"] + cal.model["P2"]) == pytest.approx(level, abs=0.1)
+    assert cal.model["T2"] == pytest.approx(cal.nominal["T2"], abs=0.05)
+    p_top = ci._outputs(cal.state, cal.params)["P_top"] * 1e3 - cal.params.p_atm
+    assert cal.params.P_cap > p_top
+
+
 def test_perturbed_params_keep_fault_inputs_and_stay_in_tolerance():
     p = ci.perturbed_params(PlantParams(), np.random.default_rng(4), 0.2)
     base = PlantParams()
     assert p.a_leak == 0.0 and p.s_pump == 1.0 and math.isnan(p.x_stuck)
-    assert p.x_min == base.x_min
-    assert 0.8 <= p.k_rad / base.k_rad <= 1.2 and abs(p.T_amb - base.T_amb) <= 2.0
+    assert p.p_atm == base.p_atm and p.z_P1 == base.z_P1   # known, as in the evaluation
+    assert 0.8 <= p.x_min / base.x_min <= 1.2 and p.x_min != base.x_min
+    assert 0.8 <= p.k_rad / base.k_rad <= 1.2 and abs(p.T_amb - base.T_amb) <= 5.0
+    # the evaluation's plants follow the same rules
+    from transcend_lab.lab.evaluation import grid
+    from transcend_lab.systems.cooling import tolerance
+
+    assert grid.MISMATCH_RULES is tolerance.TOLERANCE_RULES
     with pytest.raises(ValueError, match="uncertainty"):
         ci.perturbed_params(base, np.random.default_rng(0), 1.5)
 
@@ -317,3 +339,33 @@ def test_a_leak_estimate_does_not_depend_on_where_the_blocks_start():
         assert max(top["rms_sigma"].values()) < 1.0, top["rms_sigma"]
         sizes.append(top["size_estimate"])
     assert all(abs(v - 8.0) < 0.12 for v in sizes), sizes   # 1.5 %; the step fit was 5 % off
+
+
+def test_the_table_names_what_the_best_candidate_cannot_be_told_from():
+    from transcend_lab.diagnosis.report import format_identification
+
+    rows = [{"fault": "Rblock+", "size_estimate": 10.2, "size_interval": [6.0, 17.0],
+             "size_unit": "factor on k_block", "delta_score": 0.0, "rms_sigma": {"P1": 1.0},
+             "rejected": False, "reason": "consistent", "window": [30.0, 45.0],
+             "indistinguishable_from": ["Rhose_lo+"]},
+            {"fault": "Rhose_lo+", "size_estimate": 51.0, "size_interval": [30.0, 86.0],
+             "size_unit": "factor on k_hlo", "delta_score": 0.04, "rms_sigma": {"P1": 1.0},
+             "rejected": False, "reason": "consistent", "indistinguishable_from": ["Rblock+"]}]
+    lines = format_identification(rows, ["P1"])
+    assert ("Rblock+ cannot be told from Rhose_lo+ on this recording (their best fits "
+            "predict the same within noise)") in lines
+    rows[0]["indistinguishable_from"] = []
+    assert not any("cannot be told" in ln for ln in format_identification(rows, ["P1"]))
+
+
+def test_structurally_equivalent_faults_are_indistinguishable():
+    # Rhose_lo and Rblock enter the plant only as the sum k_hlo + k_block: fitted to the
+    # same recording, their best fits coincide, and each names the other
+    rec = tl.testbed.simulate("block_scaled", seed=1, duration=70.0)
+    res = tl.diagnose(rec)
+    ident = {e["fault"]: e for e in res.identification}
+    assert "Rblock+" in ident and "Rhose_lo+" in ident
+    assert not ident["Rblock+"]["rejected"] and not ident["Rhose_lo+"]["rejected"]
+    assert "Rhose_lo+" in ident["Rblock+"]["indistinguishable_from"]
+    assert "Rblock+" in ident["Rhose_lo+"]["indistinguishable_from"]
+    assert abs(ident["Rblock+"]["chi2"] - ident["Rhose_lo+"]["chi2"]) < 3.84

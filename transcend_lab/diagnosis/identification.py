@@ -70,7 +70,7 @@ __all__ = ["Parameter", "FitResult", "BudgetExceeded", "noise_sigma", "outlier_m
            "fit_least_squares", "best_shift", "jacobian_at", "covariance", "wald_interval",
            "delta_interval", "profile", "profile_interval", "model_error_covariance",
            "ModelError", "aic", "likelihood_ratio", "block_rms", "rejection_reason", "rank",
-           "OUTLIER_K", "REJECT_RMS"]
+           "indistinguishable", "OUTLIER_K", "REJECT_RMS", "INDISTINGUISHABLE_CHI2"]
 
 #: Samples further than this many noise sigmas from the running median (length 5) are
 #: spikes and left out of a fit; Gaussian noise exceeds it once in 10**6 samples.
@@ -79,6 +79,11 @@ OUTLIER_K: float = 5.0
 #: this many times what noise and model error together explain (docs/identification.md
 #: section 5).
 REJECT_RMS: float = 3.0
+#: Two best fits whose predictions differ by less than this chi-square (in noise
+#: sigmas, over the fitted samples) are indistinguishable: the 95 % point of chi2 with
+#: one degree of freedom, so that not even the better of the two could be told from the
+#: other by a likelihood-ratio test on data of this length and noise.
+INDISTINGUISHABLE_CHI2: float = 3.841
 
 Residuals = Callable[[np.ndarray], np.ndarray]
 _METHOD = "dogbox"
@@ -734,3 +739,40 @@ def rank(entries: Sequence[dict[str, Any]], key: str = "score") -> list[dict[str
         return (bool(e.get("rejected")), not finite, float(s) if finite else 0.0)
 
     return sorted(entries, key=k)
+
+
+def indistinguishable(residuals: dict[str, np.ndarray], limit: float = INDISTINGUISHABLE_CHI2
+                      ) -> dict[str, list[str]]:
+    """For each fit, the others whose predictions it cannot be told from.
+
+    ``residuals[name]`` are a fit's weighted residuals ``(prediction - data) /
+    sigma`` over the same samples, so ``residuals[a] - residuals[b]`` is the
+    difference of the two predictions in noise sigmas.  When its squared sum is
+    below ``limit`` (chi2, one degree of freedom, 95 %) no test on these
+    samples separates the two: they are *indistinguishable on this recording*,
+    whether structurally (the faults enter the model through one term) or
+    because the window is too short for their difference to show.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> r = {'A': np.array([1.0, -1.0]), 'B': np.array([1.5, -1.2]), 'C': np.array([4.0, 0.0])}
+    >>> indistinguishable(r)
+    {'A': ['B'], 'B': ['A'], 'C': []}
+    """
+    if isinstance(limit, bool) or not isinstance(limit, (int, float)) or not limit > 0:
+        raise ValueError(f"limit: expected a chi-square > 0, got {limit!r}")
+    names = list(residuals)
+    vec = {n: np.asarray(residuals[n], dtype=float).ravel() for n in names}
+    sizes = {v.size for v in vec.values()}
+    if len(sizes) > 1:
+        raise ValueError(f"residuals: expected vectors over the same samples, got sizes "
+                         f"{sorted(sizes)}")
+    out: dict[str, list[str]] = {n: [] for n in names}
+    for i, a in enumerate(names):
+        for b in names[i + 1:]:
+            d = vec[a] - vec[b]
+            if float(d @ d) < limit:
+                out[a].append(b)
+                out[b].append(a)
+    return {n: sorted(v) for n, v in out.items()}

@@ -77,8 +77,9 @@ def format_identification(identification: list[dict[str, Any]],
     One row per candidate, best first: rank, fault, the size estimate and its
     95 % interval in the size unit, the AIC difference to the best
     (``dAIC``), the residual RMS per sensor in noise sigmas and the verdict;
-    then, per leak, the equivalent sharp-orifice diameter, and the reason of
-    each rejection (docs/formats.md section 4).
+    then the candidates the best one cannot be told from (its
+    ``indistinguishable_from``), per leak the equivalent sharp-orifice
+    diameter, and the reason of each rejection (docs/formats.md section 4).
 
     Examples
     --------
@@ -113,6 +114,11 @@ def format_identification(identification: list[dict[str, Any]],
         lines.append(f"{i:>4}  {e['fault']:<10}  {_num(e.get('size_estimate')):<6} "
                      f"{ivs:<16} {(e.get('size_unit') or '-'):<{unit_w}}  "
                      f"{_num(e.get('delta_score')):<8} {cells}{verdict}")
+    top = identification[0]
+    if top.get("indistinguishable_from") and not top.get("rejected"):
+        lines.append(f"{top['fault']} cannot be told from "
+                     f"{', '.join(top['indistinguishable_from'])} on this recording "
+                     f"(their best fits predict the same within noise)")
     for e in identification:
         if e.get("diameter_mm") is not None and not e.get("rejected"):
             lines.append(f"{e['fault']}: equivalent sharp orifice {_num(e['diameter_mm'])} mm "

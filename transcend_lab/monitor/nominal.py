@@ -14,7 +14,7 @@ import numpy as np
 
 from ..signals.median import long_run_variance
 
-__all__ = ["nominal_statistics", "noise_margin_factor"]
+__all__ = ["nominal_statistics", "noise_margin_factor", "batch_length"]
 
 
 def nominal_statistics(y: np.ndarray, name: str = "x", *, lags: int = 4,
@@ -82,9 +82,7 @@ def nominal_statistics(y: np.ndarray, name: str = "x", *, lags: int = 4,
         raise ValueError(f"{name}: zero noise in the nominal window (constant signal); "
                          f"give its sigma in MonitorConfig(sigma={{{name!r}: ...}})")
     if estimator == "batch_means":
-        b = max(10, round(math.sqrt(y.size))) if batch is None else max(1, int(batch))
-        batch = int(min(b, y.size // 2))
-        var = long_run_variance(y, batch=batch)
+        var = long_run_variance(y, batch=batch_length(y.size, batch))
     elif estimator == "autocov":
         d = y - mu
         n = d.size
@@ -100,15 +98,36 @@ def nominal_statistics(y: np.ndarray, name: str = "x", *, lags: int = 4,
 
 
 
-def noise_margin_factor(margin: float, lags: int, n: int) -> float:
-    """Factor on the estimated long-run *std*: ``sqrt(1 + margin sqrt(2 (2 K + 1) / n))``.
+def batch_length(n: int, batch: int | None = None) -> int:
+    """The batch length [samples] of ``'batch_means'`` on ``n`` nominal samples.
 
-    One Bartlett standard error of the long-run variance estimate with
-    truncation lag ``K`` on ``n`` samples, so that a short nominal window
+    ``batch`` when given, else ``max(10, sqrt(n))``; at most half the window.
+
+    >>> batch_length(400), batch_length(400, 300)
+    (20, 200)
+    """
+    b = max(10, round(math.sqrt(n))) if batch is None else max(1, int(batch))
+    return int(min(b, n // 2))
+
+
+def noise_margin_factor(margin: float, lags: int, n: int, batch: int | None = None) -> float:
+    """Factor on the estimated long-run *std*: one standard error of the variance estimate.
+
+    ``sqrt(1 + margin * se)`` with ``se`` the relative standard error of the
+    long-run variance estimate on ``n`` samples, so that a short nominal window
     does not make the false-alarm rate collapse (see
-    :class:`~transcend_lab.monitor.MonitorConfig` ``noise_margin``).
+    :class:`~transcend_lab.monitor.MonitorConfig` ``noise_margin``):
+
+    * the truncated autocovariance sum with lag ``K = lags`` (``batch`` None):
+      ``se = sqrt(2 (2 K + 1) / n)`` (Bartlett 1946);
+    * overlapping batch means of length ``batch``: ``se = sqrt(4 batch / (3 n))``
+      (Meketon & Schmeiser 1984; the Bartlett lag window of that width).
 
     >>> round(noise_margin_factor(1.0, 4, 400) ** 2, 2)
     1.21
+    >>> round(noise_margin_factor(1.0, 0, 400, batch=20) ** 2, 2)
+    1.26
     """
+    if batch is not None:
+        return math.sqrt(1.0 + margin * math.sqrt(4.0 * int(batch) / (3.0 * n)))
     return math.sqrt(1.0 + margin * math.sqrt(2.0 * (2 * lags + 1) / n))

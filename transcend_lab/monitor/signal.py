@@ -31,7 +31,7 @@ from ..signals.median import median_filter
 from .config import MonitorConfig, samples_per_step
 from .jump import jump_label
 from .magnitude import Detection, magnitude_symbols
-from .nominal import noise_margin_factor, nominal_statistics
+from .nominal import batch_length, noise_margin_factor, nominal_statistics
 from .residual import detect_changes
 from .slope import slope_band, slope_symbols
 
@@ -196,7 +196,9 @@ def monitor_signal(
                      else max(1, int(round(cfg.noise_batch_s / dt))))
             m_est, sigma = nominal_statistics(ynom, name, lags=lags,
                                               estimator=cfg.noise_estimator, batch=batch)
-            sigma *= noise_margin_factor(cfg.noise_margin, lags, ynom.size)
+            used = (batch_length(ynom.size, batch) if cfg.noise_estimator == "batch_means"
+                    else None)
+            sigma *= noise_margin_factor(cfg.noise_margin, lags, ynom.size, batch=used)
         if q is not None:
             sigma = max(sigma, q / math.sqrt(12.0))
         if mu0 is None:

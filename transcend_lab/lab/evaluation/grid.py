@@ -49,6 +49,7 @@ import numpy as np
 
 from ...systems.cooling.constants import PlantParams
 from ...systems.cooling.testbed import SCENARIOS
+from ...systems.cooling.tolerance import ROOM_SPREAD_K, TOLERANCE_RULES, toleranced
 
 __all__ = ["RunSpec", "MISMATCH_RULES", "ROOM_SPREAD_K", "MAX_MISMATCH", "plant_draw",
            "draw_table", "build_grid", "GridSettings", "QUICK", "FULL", "PRE_FAULT",
@@ -56,31 +57,16 @@ __all__ = ["RunSpec", "MISMATCH_RULES", "ROOM_SPREAD_K", "MAX_MISMATCH", "plant_
 
 #: Largest accepted mismatch ``m``: a factor ``1 - m`` must stay positive with margin.
 MAX_MISMATCH: float = 0.9
-#: Spread [K] of the room temperatures (ambient, cold fill) at ``m = 1``: at the default
-#: ``m = 0.2`` they move by up to 5 K, an indoor laboratory between 20 and 30 degC.
-ROOM_SPREAD_K: float = 25.0
 #: Entropy of the plant-draw stream; the noise seeds use ``numpy.random.default_rng(seed)``
 #: (the testbed), so a draw and a noise seed never share a stream.
 _DRAW_ENTROPY: int = 0x7E57BED
 #: Entropy of the noise-seed hash (:attr:`RunSpec.noise_seed`).
 _NOISE_ENTROPY: int = 0x5E115
 
-#: How a draw changes each plant field (docs/evaluation.md section 2): ``'factor'``
-#: (multiplied by ``1 + m v``), ``'room'`` (shifted by ``m v ROOM_SPREAD_K``),
-#: ``'thermostat'`` (``T_open`` shifted by ``m v`` spans; ``T_full`` follows with the
-#: span multiplied by its own factor), ``'fixed'`` (never changed, with the reason).
-MISMATCH_RULES: dict[str, str] = {
-    **{f.name: "factor" for f in fields(PlantParams)},
-    "T_amb": "room", "T_fill": "room", "T_open": "thermostat", "T_full": "thermostat",
-    "s_fan": "fixed: fault input (fan speed ratio, 1 = nominal by definition)",
-    "s_pump": "fixed: fault input (pump speed ratio, 1 = nominal by definition)",
-    "x_stuck": "fixed: fault input (NaN = the thermostat regulates)",
-    "a_leak": "fixed: fault input (leak valve closed)",
-    "a_leak_rad": "fixed: fault input (no radiator hole)",
-    "p_atm": "fixed: the standard atmosphere (weather moves it by about 3 %, not 20 %)",
-    "z_P1": "fixed: sensor-tap height, known installation geometry",
-    "z_P2": "fixed: sensor-tap height, known installation geometry",
-}
+#: How a draw changes each plant field (docs/evaluation.md section 2), the cooling
+#: system's tolerance rules (:data:`~transcend_lab.systems.cooling.tolerance.TOLERANCE_RULES`,
+#: which the identification's model-error draws share).
+MISMATCH_RULES: dict[str, str] = TOLERANCE_RULES
 
 
 def _check_mismatch(mismatch: float) -> float:
@@ -130,24 +116,11 @@ def plant_draw(draw: int, mismatch: float = 0.2) -> dict[str, float]:
     """
     d = _check_count("draw", draw)
     m = _check_mismatch(mismatch)
-    nominal = PlantParams()
     names = [f.name for f in fields(PlantParams)]
     v = dict(zip(names, np.random.default_rng((_DRAW_ENTROPY, d)).uniform(-1.0, 1.0,
                                                                             len(names)),
                  strict=True))
-    out: dict[str, float] = {}
-    span = nominal.T_full - nominal.T_open
-    for name in names:
-        rule = MISMATCH_RULES[name]
-        x = float(getattr(nominal, name))
-        if rule == "factor":
-            out[name] = x * (1.0 + m * float(v[name]))
-        elif rule == "room":
-            out[name] = x + m * float(v[name]) * ROOM_SPREAD_K
-    t_open = nominal.T_open + m * float(v["T_open"]) * span
-    out["T_open"] = t_open
-    out["T_full"] = t_open + span * (1.0 + m * float(v["T_full"]))
-    return out
+    return toleranced(PlantParams(), v, m)
 
 
 def draw_table(draws: int | Iterable[int], mismatch: float = 0.2) -> Any:

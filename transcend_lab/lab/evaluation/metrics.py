@@ -169,7 +169,17 @@ def _block(runs: pd.DataFrame) -> dict[str, Any]:
         # over the runs whose true fault survived refinement (identification can
         # only rank what refinement kept)
         ident = covered[covered["top_fault"].notna() & _bool(covered["kept"])]
-        out["top1_rate"] = _rate((ident["top_fault"] == ident["fault"]).sum(), len(ident))
+        right = ident["top_fault"] == ident["fault"]
+        out["top1_rate"] = _rate(right.sum(), len(ident))
+        if "top_group" in ident:
+            # the true fault among the top fault and those indistinguishable from it
+            group = ident["top_group"].fillna(ident["top_fault"]).astype(str).str.split()
+            out["top_group_rate"] = _rate(sum(f in g for f, g in zip(ident["fault"], group,
+                                                                     strict=True)), len(ident))
+            out["mean_top_group_size"] = _mean(group.map(len))
+        # the size figures over the runs ranked right: a wrong top fault's estimate is
+        # of another parameter, in another unit
+        ident = ident[right]
         est = pd.to_numeric(ident["size_estimate"], errors="coerce")
         size = pd.to_numeric(ident["size"], errors="coerce")
         rel = ((est - size).abs() / size.abs()).replace([np.inf, -np.inf], np.nan).dropna()
@@ -178,7 +188,35 @@ def _block(runs: pd.DataFrame) -> dict[str, Any]:
         hi = pd.to_numeric(ident["size_hi"], errors="coerce")
         has = lo.notna() & hi.notna()
         out["interval_coverage"] = _rate(((lo <= size) & (size <= hi))[has].sum(), has.sum())
+        out.update(_large_leak(covered[covered["top_fault"].notna()]))
     return out
+
+
+#: The large-leak targets of the identification (docs/identification.md section 8): the
+#: true fault, the spurious candidate the paper could not remove, the diameter tolerance.
+LARGE_LEAK = ("large_leak", "Rleak-", "Irad_out+", 0.25)
+
+
+def _large_leak(ident: pd.DataFrame) -> dict[str, Any]:
+    """Rleak- ranked first, Irad_out+ rejected or below it, and the diameter within
+    25 %, over the detected large-leak runs that asked for identification."""
+    scenario, true, spurious, tol = LARGE_LEAK
+    ll = ident[ident["scenario"] == scenario]
+    if not len(ll) or "ranking" not in ll:
+        return {}
+    below = []
+    for ranking, rejected in zip(ll["ranking"].fillna(""), ll["rejected"].fillna(""),
+                                 strict=True):
+        r, rej = ranking.split(), rejected.split()
+        below.append(spurious not in r or spurious in rej or
+                     (true in r and r.index(true) < r.index(spurious)))
+    top = ll["top_fault"] == true
+    est = pd.to_numeric(ll["size_estimate"], errors="coerce")
+    size = pd.to_numeric(ll["size"], errors="coerce")
+    within = top & ((est - size).abs() <= tol * size)
+    return {"large_leak_top1_rate": _rate(top.sum(), len(ll)),
+            "large_leak_spurious_below_rate": _rate(sum(below), len(ll)),
+            "large_leak_diameter_within_25pct": _rate(within.sum(), len(ll))}
 
 
 def per_scenario(runs: pd.DataFrame) -> dict[str, dict[str, Any]]:

@@ -78,7 +78,7 @@ COLUMNS: tuple[str, ...] = (
     "isolation_time_s", "first_symbols", "candidates", "n_candidates", "generated",
     "kept", "exact", "classification_error", "utility", "final_step", "lost_step",
     "lost_time", "lost_signal", "lost_symbol", "lost_rule", "lost_reason", "top_fault",
-    "size_estimate", "size_lo", "size_hi", "wall_time_s")
+    "top_group", "ranking", "rejected", "size_estimate", "size_lo", "size_hi", "wall_time_s")
 
 
 #: ``top_fault`` of a detected run whose candidates could not be fitted (the plant
@@ -405,6 +405,11 @@ def _record_identification(row: dict[str, Any], res: Any) -> None:
         return
     top = ident[0]
     row["top_fault"] = str(top.get("fault"))
+    row["ranking"] = " ".join(str(e.get("fault")) for e in ident)   # best first
+    row["rejected"] = " ".join(sorted(str(e.get("fault")) for e in ident if e.get("rejected")))
+    # the top fault and the candidates the recording cannot tell from it
+    row["top_group"] = " ".join(sorted([row["top_fault"]] + [
+        str(f) for f in top.get("indistinguishable_from") or []]))
     est = top.get("size_estimate", top.get("estimate"))
     row["size_estimate"] = None if est is None else float(est)
     interval = top.get("size_interval", top.get("interval"))

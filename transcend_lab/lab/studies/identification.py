@@ -1,9 +1,10 @@
 """How fault identification behaves on mismatched plants: the numbers of notebook 08.
 
-A run simulates a testbed scenario on a *mismatched* plant -- every physical
-coefficient of the testbed multiplied by a factor uniform in ``[1 - m, 1 + m]``,
-the temperatures moved by up to ``10 m`` K, the fault inputs kept
-(:func:`~transcend_lab.systems.cooling.identification.perturbed_params`, draw
+A run simulates a testbed scenario on a *mismatched* plant -- the cooling
+system's tolerance rules at ``m`` (:mod:`~transcend_lab.systems.cooling.tolerance`:
+every physical coefficient multiplied by a factor uniform in ``[1 - m, 1 + m]``, the
+room temperatures moved by up to ``25 m`` K, the fault inputs kept;
+:func:`~transcend_lab.systems.cooling.identification.perturbed_params`, draw
 ``seed``) -- with a fault size scaled by ``size_factor``
 (:func:`~transcend_lab.systems.cooling.testbed.scenarios.scaled_size`), diagnoses
 it with the nominal model and records what identification ranked first, its

@@ -83,13 +83,11 @@ from .settings import (  # noqa: F401
     FTOL,
     MIN_POST_ALARM,
     MODEL_UNCERTAINTY,
-    NOT_PERTURBED,
     RELATIVE_REJECT,
     SIGNALS,
     START_GAUGES,
     START_ITER,
     START_RAMPS,
-    TEMPERATURE_UNCERTAINTY,
     WINDOW,
 )
 from .views import cost_profile, fitted_prediction
@@ -98,5 +96,5 @@ __all__ = ["CalibrationError", "Calibration", "FaultModel", "fault_model", "cali
            "orifice_diameter_mm",
            "leak_resistance", "identify", "candidate_fit", "CandidateFit", "perturbed_params",
            "plant_response", "fitted_prediction", "cost_profile",
-           "SIGNALS", "WINDOW", "DRAWS", "MODEL_UNCERTAINTY", "TEMPERATURE_UNCERTAINTY",
-           "CALIBRATED", "NOT_PERTURBED"]
+           "SIGNALS", "WINDOW", "DRAWS", "MODEL_UNCERTAINTY",
+           "CALIBRATED"]

@@ -140,7 +140,16 @@ def _solve_levels(base: PlantParams, target: np.ndarray, tol: np.ndarray,
     levels decide what they can, the prior the rest (three levels, four
     knobs).  Raises ValueError when the model cannot come within ten
     tolerances of the pressure level or of T2.
+
+    The knobs are solved with the pressure cap closed (``P_cap`` infinite): a
+    plant whose cap has vented sits at its own relief pressure, which may lie
+    above the model's setting, and a capped model could not reach that level
+    (the nominal window is steady, so the cap is not venting there). The
+    returned parameters carry ``base.P_cap`` again; :func:`_cap_closed` then
+    lifts the setting above the operating pressure if need be.
     """
+    cap = base.P_cap
+    base = replace(base, P_cap=math.inf)
     state = {"y": near if near is not None else steady_state(base).state}
 
     def res(z: np.ndarray) -> np.ndarray:
@@ -158,6 +167,7 @@ def _solve_levels(base: PlantParams, target: np.ndarray, tol: np.ndarray,
                         ftol=1e-10, max_nfev=60)
     p = _with_knobs(base, sol.x)
     y, o = _steady_near(p, state["y"])
+    p = replace(p, P_cap=cap)
     miss = np.abs(_level_vector(o) - target) / tol
     if not np.all(miss[:2] <= 10.0):
         worst = LEVELS[int(np.argmax(miss[:2]))]

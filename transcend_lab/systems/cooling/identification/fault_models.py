@@ -16,7 +16,7 @@ from dataclasses import dataclass
 from ....core.symbols import Fault
 from ..constants import CD_ORIFICE, FAULT_PARAMETERS, PlantParams, leak_area
 from ..testbed.plant import steady_state
-from .settings import _M2_PER_MM2
+from .settings import _M2_PER_MM2, MODEL_UNCERTAINTY
 
 __all__ = ["leak_resistance", "orifice_diameter_mm", "FaultModel", "fault_model",
            "FACTOR_RANGE", "MAX_DIAMETER_MM", "MIN_DIAMETER_MM", "MAX_SPEED_RATIO",
@@ -73,6 +73,12 @@ class FaultModel:
         Whether the change ramps with a fitted duration; inertances change as
         momentum-conserving steps, everything else (leaks included: a valve's
         travel, a crack growing) over a fitted time that may be 0.
+    floor : float or None
+        The physical end of the range when the fit stops short of it: a pump
+        below ``lower`` (5 % speed) barely moves the coolant, so sizes from
+        ``floor`` (0, stopped) to ``lower`` explain the data alike and an
+        interval that reaches ``lower`` reaches ``floor``.  None: ``lower`` is
+        the physical end.
     """
 
     fault: str
@@ -84,6 +90,7 @@ class FaultModel:
     lower: float
     upper: float
     ramped: bool
+    floor: float | None = None
 
     # the optimiser's coordinate: the logarithm of the leak area, the factor or the
     # stuck opening (model errors act multiplicatively on them), a speed ratio itself
@@ -133,6 +140,8 @@ MIN_DIAMETER_MM: float = 0.1
 #: the coolant and its simulation is very slow).
 MAX_SPEED_RATIO: dict[str, float] = {"s_pump": 2.0, "s_fan": 3.0}
 MIN_SPEED_RATIO: dict[str, float] = {"s_pump": 0.05, "s_fan": 0.0}
+#: The physical lower ends of the speed ratios: stopped.
+SPEED_FLOOR: float = 0.0
 
 
 def fault_model(fault: Fault | str, opening: float | None = None) -> FaultModel:
@@ -189,13 +198,15 @@ def fault_model(fault: Fault | str, opening: float | None = None) -> FaultModel:
     if fld == "x_stuck":
         p = PlantParams()
         x0 = steady_state(p).outputs["x"] if opening is None else float(opening)
-        # a stuck-closed valve (Rthermo+) is more closed than at the operating point
-        lo, hi = (p.x_min, x0) if up else (x0, 1.0)
-        if hi - lo < 1e-3:
+        # a stuck-closed valve (Rthermo+) is more closed than at the operating point, down
+        # to its bleed hole, whose opening the model knows only within its tolerance
+        lo, hi = (p.x_min * (1.0 - MODEL_UNCERTAINTY), x0) if up else (x0, 1.0)
+        if (x0 - p.x_min if up else hi - lo) < 1e-3:
             state = "closed to its bleed hole" if up else "fully open"
             raise ValueError(f"{name}: the thermostat is already {state} at the operating "
                              f"point (x = {x0:.3f}), so it cannot move further that way")
         return FaultModel(name, f.param, fld, kind, _LEVEL_UNITS[fld], x0, lo, hi, True)
     # speed ratios: Hpump- / Grad- slow down (Grad is the heat-transfer parameter)
     lo, hi = (1.0, MAX_SPEED_RATIO[fld]) if up else (MIN_SPEED_RATIO[fld], 1.0)
-    return FaultModel(name, f.param, fld, kind, _LEVEL_UNITS[fld], 1.0, lo, hi, True)
+    floor = None if up or lo <= SPEED_FLOOR else SPEED_FLOOR
+    return FaultModel(name, f.param, fld, kind, _LEVEL_UNITS[fld], 1.0, lo, hi, True, floor)

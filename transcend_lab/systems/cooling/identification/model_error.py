@@ -8,7 +8,6 @@ section 5).
 
 from __future__ import annotations
 
-import math
 from dataclasses import fields, replace
 
 import numpy as np
@@ -17,13 +16,8 @@ from ....diagnosis import identification as gid
 from ..constants import PlantParams
 from .calibration import Calibration, _cap_closed, _level_vector, _solve_levels
 from .fit import CandidateFit, _Problem
-from .settings import (
-    _TEMPERATURES,
-    MODEL_UNCERTAINTY,
-    NOT_PERTURBED,
-    SIGNALS,
-    TEMPERATURE_UNCERTAINTY,
-)
+from ..tolerance import toleranced
+from .settings import MODEL_UNCERTAINTY, SIGNALS
 from .window import _Data
 
 __all__ = ["perturbed_params"]
@@ -33,33 +27,27 @@ def perturbed_params(params: PlantParams, rng: np.random.Generator,
                      uncertainty: float = MODEL_UNCERTAINTY) -> PlantParams:
     """One draw of a plant within the model's tolerance.
 
-    Every physical coefficient of ``params`` is multiplied by a factor uniform
-    in ``[1 - u, 1 + u]``; the temperatures (``T_amb``, ``T_open``,
-    ``T_full``, ``T_fill``) move by ``u * TEMPERATURE_UNCERTAINTY`` K at most
-    (+-2 K at u = 0.2), ``T_full`` never below ``T_open + 1``; the fault
-    inputs and the bleed hole (:data:`NOT_PERTURBED`) stay.  The same rule
-    draws the mismatched plants of notebook 08.
+    The cooling system's tolerance rules
+    (:data:`~transcend_lab.systems.cooling.tolerance.TOLERANCE_RULES`, the same
+    that draw the evaluation's mismatched plants) at ``m = uncertainty``: every
+    physical coefficient of ``params`` multiplied by a factor uniform in
+    ``[1 - m, 1 + m]``, the room temperatures (``T_amb``, ``T_fill``) moved by up
+    to ``m ROOM_SPREAD_K`` (+-5 K at 0.2), the thermostat's opening temperature by
+    up to ``m`` of its span, and the fault inputs, the atmosphere and the sensor
+    heights kept.  One variate per plant field, in field order.
 
     Examples
     --------
     >>> import numpy as np
     >>> p = perturbed_params(PlantParams(), np.random.default_rng(0))
-    >>> 0.8 <= p.k_rad / PlantParams().k_rad <= 1.2, p.a_leak, abs(p.T_amb - 25.0) <= 2.0
+    >>> 0.8 <= p.k_rad / PlantParams().k_rad <= 1.2, p.a_leak, abs(p.T_amb - 25.0) <= 5.0
     (True, 0.0, True)
     """
     if not 0.0 <= uncertainty < 1.0:
         raise ValueError(f"uncertainty: expected a fraction in [0, 1), got {uncertainty}")
-    kw: dict[str, float] = {}
-    for f in fields(PlantParams):
-        v = getattr(params, f.name)
-        if f.name in NOT_PERTURBED or not math.isfinite(v):
-            continue
-        if f.name in _TEMPERATURES:
-            kw[f.name] = v + uncertainty * TEMPERATURE_UNCERTAINTY * rng.uniform(-1.0, 1.0)
-        else:
-            kw[f.name] = v * rng.uniform(1.0 - uncertainty, 1.0 + uncertainty)
-    kw["T_full"] = max(kw["T_full"], kw["T_open"] + 1.0)
-    return replace(params, **kw)
+    names = [f.name for f in fields(PlantParams)]
+    v = dict(zip(names, rng.uniform(-1.0, 1.0, len(names)), strict=True))
+    return replace(params, **toleranced(params, v, uncertainty))
 
 
 def _ensemble(cal: Calibration, draws: int, uncertainty: float, seed: int

@@ -64,6 +64,8 @@ def _entry(cf: CandidateFit, cal: Calibration, data: _Data, me: gid.ModelError,
     ends_t = sorted((fm.to_internal(fm.lower), fm.to_internal(fm.upper)))
     lo_t, hi_t = max(lo_t, ends_t[0]), min(hi_t, ends_t[1])
     size_iv = _size_interval(fm, lo_t, hi_t)
+    if fm.floor is not None and size_iv[0] <= fm.lower * (1.0 + 1e-6):
+        size_iv = (fm.floor, size_iv[1])   # below the fit's range: not resolved
     est, unit = fm.parameter_value(cf.size, cal.params)
     iv_par = [fm.parameter_value(v, cal.params)[0] for v in size_iv]
     k = len(fit.x)
@@ -190,6 +192,7 @@ def identify(recording: Recording, result: Any, *, trace: Any = None,
         except ValueError as exc:
             entries.append(_unfitted(c, str(exc).split(": ", 1)[-1]))
     starts = [start_cost(cal, fm, data) for fm in models]
+    fitted: dict[str, np.ndarray] = {}   # weighted data residuals of the fitted ones
     if models:
         best = min(starts)
         n = data.ybar.size
@@ -210,8 +213,13 @@ def identify(recording: Recording, result: Any, *, trace: Any = None,
             cf = candidate_fit(cal, fm, data, sims=FIT_SIMS)
             me = _model_error(cf, cal, data, ensemble)
             entries.append(_entry(cf, cal, data, me, level))
+            fitted[fm.fault] = cf.fit.residuals[:data.ybar.size]
     ranked = gid.rank(entries)
     best = next((e["score"] for e in ranked if e["score"] is not None), None)
     for e in ranked:
         e["delta_score"] = None if e["score"] is None or best is None else e["score"] - best
+    ties = gid.indistinguishable({f: r for f, r in fitted.items()
+                                  if not next(e for e in ranked if e["fault"] == f)["rejected"]})
+    for e in ranked:
+        e["indistinguishable_from"] = ties.get(e["fault"], [])
     return ranked

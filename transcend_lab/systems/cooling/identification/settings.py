@@ -10,7 +10,7 @@ from __future__ import annotations
 from ..constants import SENSORS
 
 __all__ = ["SIGNALS", "WINDOW", "MIN_POST_ALARM", "DRAWS", "MODEL_UNCERTAINTY",
-           "TEMPERATURE_UNCERTAINTY", "CALIBRATED", "NOT_PERTURBED", "START_ITER",
+           "CALIBRATED", "START_ITER",
            "START_RAMPS", "START_LEAK_RAMPS", "START_GAUGES", "FIT_SIMS", "RELATIVE_REJECT",
            "FTOL", "BLOCK"]
 
@@ -22,20 +22,14 @@ WINDOW: float = 30.0
 #: Shortest post-alarm stretch [s] a recording must hold for identification.
 MIN_POST_ALARM: float = 1.0
 #: Perturbed models behind the model-error part of an interval.
-DRAWS: int = 6
-#: Relative tolerance of the model's physical coefficients (uniform +- this fraction).
+DRAWS: int = 16
+#: The model's tolerance ``m`` (:mod:`~transcend_lab.systems.cooling.tolerance`): its
+#: physical coefficients uniform within +- this fraction, the room temperatures within
+#: +- this times 25 K.
 MODEL_UNCERTAINTY: float = 0.2
-#: Tolerance of the model's temperatures [K] per unit of ``model_uncertainty``:
-#: T_amb, T_open, T_full, T_fill move by +- this times the fraction (+-2 K at 0.2).
-TEMPERATURE_UNCERTAINTY: float = 10.0
 #: Fields the calibration solves from the nominal window (``T_full`` moves with
 #: ``T_open``, ``G_rad_nat`` in proportion to ``G_rad0``).
 CALIBRATED: tuple[str, ...] = ("V_air_cold", "T_open", "G_rad0", "k_th_open")
-#: Fields a perturbed model keeps: fault inputs and the bleed-hole opening, which
-#: the stuck-closed scenario uses as its size.
-NOT_PERTURBED: frozenset[str] = frozenset({"s_fan", "s_pump", "x_stuck", "a_leak",
-                                           "a_leak_rad", "x_min"})
-_TEMPERATURES = frozenset({"T_amb", "T_open", "T_full", "T_fill"})
 _RTOL = 1e-5
 #: Evaluations of the one-dimensional size search that starts each fit, and the ramps
 #: [s] tried before it besides 0.5 s (a valve, a jammed part, a clog building up).
