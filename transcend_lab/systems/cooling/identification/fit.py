@@ -36,7 +36,8 @@ from .settings import (
 )
 from .window import _Data
 
-__all__ = ["CandidateFit", "candidate_fit", "start_cost", "GAUGE_PRIOR"]
+__all__ = ["CandidateFit", "CandidateStart", "candidate_fit", "candidate_start", "start_cost",
+           "GAUGE_PRIOR"]
 
 
 @dataclass(frozen=True)
@@ -339,8 +340,29 @@ def _start(prob: _Problem) -> tuple[float, float, float, float]:
     return th0, ramp, seen.get((th0, ramp, phi0), near), phi0
 
 
+@dataclass(frozen=True)
+class CandidateStart:
+    """A candidate's starting point (:func:`candidate_start`), ready for :func:`candidate_fit`.
+
+    ``problem`` keeps the simulations of the starting search, so the fit that
+    follows reuses them; ``cost`` is the sum of squared data residuals there.
+    """
+
+    problem: _Problem
+    start: tuple[float, float, float, float]
+    cost: float
+
+
+def candidate_start(cal: Calibration, fm: FaultModel, data: _Data) -> CandidateStart:
+    """The starting search of :func:`candidate_fit`, and its cost, done once."""
+    prob = _Problem(cal, fm, data)
+    th0, rp0, on0, ph0 = _start(prob)
+    r = prob.residuals(prob.vector(th0, rp0, on0, ph0))[:data.ybar.size]
+    return CandidateStart(prob, (th0, rp0, on0, ph0), float(r @ r))
+
+
 def candidate_fit(cal: Calibration, fm: FaultModel, data: _Data, *, sims: int | None = 30,
-                  max_nfev: int = 60) -> CandidateFit:
+                  max_nfev: int = 60, start: CandidateStart | None = None) -> CandidateFit:
     """Least squares of one candidate: a starting search, then a trust-region fit.
 
     Parameters
@@ -352,11 +374,17 @@ def candidate_fit(cal: Calibration, fm: FaultModel, data: _Data, *, sims: int | 
         Jacobians included; a change of onset needs none); 0 keeps the start,
         with its Jacobian; None: no limit.
 
+    start : CandidateStart, optional
+        The starting search already done (:func:`candidate_start`, same
+        ``cal``, ``fm`` and ``data``); without it, it is done here.
+
     After the fit the onset is searched once more, since the water-hammer
     oscillation gives the cost one basin per period.
     """
-    prob = _Problem(cal, fm, data)
-    th0, rp0, on0, ph0 = _start(prob)
+    if start is None:
+        start = candidate_start(cal, fm, data)
+    prob = start.problem
+    th0, rp0, on0, ph0 = start.start
     par = prob.parameters(th0, rp0, on0, ph0)
     x0 = prob.vector(th0, rp0, on0, ph0)
     if sims == 0:
@@ -387,7 +415,4 @@ def candidate_fit(cal: Calibration, fm: FaultModel, data: _Data, *, sims: int | 
 
 def start_cost(cal: Calibration, fm: FaultModel, data: _Data) -> float:
     """Sum of squared data residuals at the starting point of :func:`candidate_fit`."""
-    prob = _Problem(cal, fm, data)
-    th0, rp0, on0, ph0 = _start(prob)
-    r = prob.residuals(prob.vector(th0, rp0, on0, ph0))[:data.ybar.size]
-    return float(r @ r)
+    return candidate_start(cal, fm, data).cost

@@ -20,7 +20,7 @@ from ....diagnosis import identification as gid
 from ..constants import PlantParams
 from .calibration import Calibration, calibrate
 from .fault_models import FaultModel, fault_model
-from .fit import CandidateFit, candidate_fit, start_cost
+from .fit import CandidateFit, candidate_fit, candidate_start
 from .model_error import _ensemble, _model_error
 from .settings import (
     DRAWS,
@@ -191,15 +191,16 @@ def identify(recording: Recording, result: Any, *, trace: Any = None,
             models.append(fault_model(c, cal.opening))
         except ValueError as exc:
             entries.append(_unfitted(c, str(exc).split(": ", 1)[-1]))
-    starts = [start_cost(cal, fm, data) for fm in models]
+    starts = [candidate_start(cal, fm, data) for fm in models]
     fitted: dict[str, np.ndarray] = {}   # weighted data residuals of the fitted ones
     if models:
-        best = min(starts)
+        best = min(st.cost for st in starts)
         n = data.ybar.size
-        for fm, c0 in zip(models, starts, strict=True):
+        for fm, st in zip(models, starts, strict=True):
+            c0 = st.cost
             if c0 > RELATIVE_REJECT * max(best, n):
                 # hopeless next to the best candidate: no fit, no model error
-                cf = candidate_fit(cal, fm, data, sims=0)
+                cf = candidate_fit(cal, fm, data, sims=0, start=st)
                 e = _entry(cf, cal, data, gid.ModelError(np.zeros((len(cf.fit.x),) * 2),
                                                          np.zeros(len(SIGNALS)), 0), level)
                 worst = max(e["rms_sigma"], key=e["rms_sigma"].get)
@@ -210,7 +211,7 @@ def identify(recording: Recording, result: Any, *, trace: Any = None,
                     f"candidate's start (limit {RELATIVE_REJECT:g})"))
                 entries.append(e)
                 continue
-            cf = candidate_fit(cal, fm, data, sims=FIT_SIMS)
+            cf = candidate_fit(cal, fm, data, sims=FIT_SIMS, start=st)
             me = _model_error(cf, cal, data, ensemble)
             entries.append(_entry(cf, cal, data, me, level))
             fitted[fm.fault] = cf.fit.residuals[:data.ybar.size]
