@@ -96,7 +96,7 @@ def run(quick: bool, out_dir: Path, workers: int = 2) -> dict:
         rows.append(row(b, f"{prefix}95 % interval coverage", cov, "0.80-0.99",
                         None if cov is None else 0.80 <= cov <= 0.99))
 
-    fig(f"mismatch +-20 %, {m['runs']} runs ({m['errors']} errors): ", m)
+    fig(f"mismatch +-20 %, {m['runs']} runs ({m['errors']} errors, {m['not_applicable']} n/a): ", m)
     if "without_cap_venting" in m:
         fig(f"same, without the {m['cap_venting_runs']} cap-venting plants: ",
             m["without_cap_venting"])

@@ -6,7 +6,8 @@ every physical coefficient multiplied by a factor uniform in ``[1 - m, 1 + m]``,
 room temperatures moved by up to ``25 m`` K, the fault inputs kept;
 :func:`~transcend_lab.systems.cooling.identification.perturbed_params`, draw
 ``seed``) -- with a fault size scaled by ``size_factor``
-(:func:`~transcend_lab.systems.cooling.testbed.scenarios.scaled_size`), diagnoses
+(:func:`~transcend_lab.lab.evaluation.run.fault_size`, as the evaluation sweep does: a
+stuck thermostat's level from the drawn plant's own opening and bleed hole), diagnoses
 it with the nominal model and records what identification ranked first, its
 estimate against the true size, and whether the 95 % interval covers it.
 
@@ -34,7 +35,7 @@ from ...systems.cooling.constants import PlantParams
 from ...systems.cooling.identification import perturbed_params
 from ...systems.cooling.testbed import SCENARIOS, simulate
 from ...systems.cooling.testbed.plant import steady_state
-from ...systems.cooling.testbed.scenarios import scaled_size
+from ..evaluation.run import fault_size, not_applicable
 
 __all__ = ["mismatched_overrides", "identification_run", "identification_sweep",
            "sweep_metrics", "relative_size_error", "cap_venting"]
@@ -117,7 +118,8 @@ def identification_run(scenario: str, seed: int = 0, *, draw: int | None = None,
     -------
     dict
         ``scenario, fault, size, size_unit, seed, draw, mismatch, noise_scale,
-        status`` (``'ok'`` or ``'error'`` with ``message``), ``candidates``
+        status`` (``'ok'``, ``'error'`` with ``message``, or ``'n/a'``: a thermostat
+        already at the level it would stick at), ``candidates``
         (final), ``true_kept``, ``ranking`` (faults best first), ``top``,
         ``top_rejected``, ``true_rank`` (1-based, None if absent),
         ``true_rejected``, ``estimate``, ``interval``, ``covered``,
@@ -134,14 +136,19 @@ def identification_run(scenario: str, seed: int = 0, *, draw: int | None = None,
     if sc.fault is None:
         raise ValueError(f"scenario: {scenario!r} has no fault")
     draw = int(seed) if draw is None else int(draw)
-    size = scaled_size(scenario, size_factor)
+    over = mismatched_overrides(draw, mismatch)
+    size = fault_size(scenario, size_factor, over)
     row: dict[str, Any] = {"scenario": scenario, "fault": sc.fault, "size": size,
                            "size_unit": sc.size_unit, "seed": int(seed), "draw": draw,
                            "mismatch": float(mismatch), "noise_scale": float(noise_scale),
                            "status": "ok", "message": ""}
     t0 = time.perf_counter()
-    over = mismatched_overrides(draw, mismatch)
     row["cap_venting"] = cap_venting(over)
+    reason = not_applicable(scenario, size, steady_state(replace(PlantParams(), **over))
+                            .outputs["x"])
+    if reason is not None:   # a saturated thermostat: nothing left to stick
+        row.update(status="n/a", message=reason, wall_s=time.perf_counter() - t0)
+        return row
     try:
         rec = simulate(scenario, seed=int(seed), fault_size=size, noise_scale=noise_scale,
                        **over)
@@ -201,7 +208,8 @@ def sweep_metrics(frame: pd.DataFrame) -> dict[str, Any]:
       fault's estimate, over the runs where it is ranked first;
     * ``interval_coverage``: fraction of those runs whose 95 % interval covers
       the true size;
-    * ``runs``, ``errors`` (simulation or calibration failures, counted, not
+    * ``runs``, ``not_applicable`` (saturated thermostats, left out), ``errors``
+      (simulation or calibration failures, counted, not
       dropped silently), ``kept`` (runs with the true fault kept);
     * ``without_cap_venting``: the first three over the runs whose plant does
       not vent through its cap at the start (:func:`cap_venting`), and
@@ -220,7 +228,9 @@ def sweep_metrics(frame: pd.DataFrame) -> dict[str, Any]:
     """
     ok = frame[frame["status"] == "ok"] if len(frame) else frame
     out: dict[str, Any] = {"runs": int(len(frame)),
-                           "errors": int((frame["status"] != "ok").sum()) if len(frame) else 0}
+                           "errors": int((frame["status"] == "error").sum()) if len(frame) else 0,
+                           "not_applicable": int((frame["status"] == "n/a").sum())
+                           if len(frame) else 0}
 
     def block(df: pd.DataFrame) -> dict[str, Any]:
         kept = df[df["true_kept"].astype(bool)] if len(df) else df
