@@ -192,7 +192,7 @@ def identify(recording: Recording, result: Any, *, trace: Any = None,
         except ValueError as exc:
             entries.append(_unfitted(c, str(exc).split(": ", 1)[-1]))
     starts = [candidate_start(cal, fm, data) for fm in models]
-    fitted: dict[str, np.ndarray] = {}   # weighted data residuals of the fitted ones
+    accepted: dict[str, np.ndarray] = {}   # weighted data residuals of the accepted fits
     if models:
         best = min(st.cost for st in starts)
         n = data.ybar.size
@@ -214,13 +214,13 @@ def identify(recording: Recording, result: Any, *, trace: Any = None,
             cf = candidate_fit(cal, fm, data, sims=FIT_SIMS, start=st)
             me = _model_error(cf, cal, data, ensemble)
             entries.append(_entry(cf, cal, data, me, level))
-            fitted[fm.fault] = cf.fit.residuals[:data.ybar.size]
+            if not entries[-1]["rejected"]:
+                accepted[fm.fault] = cf.fit.residuals[:data.ybar.size]
     ranked = gid.rank(entries)
     best = next((e["score"] for e in ranked if e["score"] is not None), None)
     for e in ranked:
         e["delta_score"] = None if e["score"] is None or best is None else e["score"] - best
-    ties = gid.indistinguishable({f: r for f, r in fitted.items()
-                                  if not next(e for e in ranked if e["fault"] == f)["rejected"]})
+    ties = gid.indistinguishable(accepted)
     for e in ranked:
         e["indistinguishable_from"] = ties.get(e["fault"], [])
     return ranked
