@@ -96,8 +96,61 @@ def test_jitter_beyond_tolerance_is_an_error():
         regularize(np.array([0.0, 1.0, 2.5, 3.0, 4.0]))
     with pytest.raises(ValueError, match="two samples within one sample time"):
         regularize(np.array([0.0, 1.0, 1.04, 2.0, 3.0, 4.0]), sample_time=1.0)
-    k, missing, gaps, held = regularize(np.array([0.0, 1.02, 1.98, 3.0, 4.01]))
-    assert k.tolist() == [0, 1, 2, 3, 4] and not missing.any() and not gaps and held == 0
+    g = regularize(np.array([0.0, 1.02, 1.98, 3.0, 4.01]))
+    assert g.index.tolist() == [0, 1, 2, 3, 4] and not g.missing.any() and not g.gaps
+    assert g.held == 0 and g.step == pytest.approx(1.015) and g.moved == 0   # the median
+
+
+def test_a_drifting_clock_gets_its_least_squares_step(tmp_path):
+    """A 1 Hz logger whose clock runs 4e-4 fast, with +-30 ms jitter and dropped samples:
+    the median step (about 1.0) would be a whole sample off after 2500 samples."""
+    rng = np.random.default_rng(1)
+    n = 10_800
+    t = np.arange(n) * 1.0004 + rng.uniform(-0.03, 0.03, n)
+    keep = np.ones(n, dtype=bool)
+    keep[rng.choice(np.arange(1, n - 1), 300, replace=False)] = False
+    g = regularize(t[keep])
+    assert g.index.tolist() == np.flatnonzero(keep).tolist()
+    assert abs(g.step - 1.0004) < 1e-5 and g.held == 300 - 2 * len(g.gaps)
+    path = tmp_path / "drift.csv"
+    start = np.datetime64("2020-03-09T10:00:00")
+    stamps = start + (t[keep] * 1e6).astype("timedelta64[us]")
+    path.write_text("datetime;Flow\n" + "\n".join(
+        f"{s};{32 + rng.normal(0, 0.5):.1f}" for s in stamps.astype(str)) + "\n")
+    with pytest.warns(UserWarning, match="resampled to its least-squares step 1.0004"):
+        rec = read_csv(path, units={"Flow": "L/min"}, nominal_rows=400)
+    assert len(rec) == n and abs(rec.sample_time - 1.0004) < 1e-5
+    with pytest.raises(ValueError, match="not uniformly sampled.*least-squares step is 1.0004"):
+        regularize(t[keep], sample_time=1.0)
+
+
+def test_a_whole_second_clock_may_stamp_two_samples_alike(tmp_path):
+    """A logger slightly faster than its clock's resolution writes one stamp twice and then
+    skips one: the second sample goes to the free grid point (and only then)."""
+    g = regularize(np.array([0.0, 1.0, 2.0, 2.0, 4.0, 5.0]))
+    assert g.index.tolist() == [0, 1, 2, 3, 4, 5] and g.moved == 1 and not g.missing.any()
+    with pytest.raises(ValueError, match=r"two samples within one sample time at row 3 "
+                                         r"\(line 5\) \(2.0 and 2.0 s"):
+        regularize(np.array([0.0, 1.0, 2.0, 2.0, 3.0, 4.0]))
+    path = tmp_path / "stamps.csv"
+    path.write_text("datetime;Flow\n" + "".join(
+        f"2020-03-09 10:14:{s:02d};{32 + i % 2}\n"
+        for i, s in enumerate([0, 1, 2, 3, 3, 5, 6, 7, 9, 10])))
+    with pytest.warns(UserWarning, match="1 sample.s. stamped like the one before put on the "
+                                         "next grid point"):
+        rec = read_csv(path, units={"Flow": "L/min"}, nominal_rows=4)
+    assert rec.time.tolist() == [float(s) for s in range(11)]
+    assert rec.frame["Flow"].tolist() == [32, 33, 32, 33, 32, 33, 32, 33, 33, 32, 33]
+    assert rec.meta["moved_samples"] == 1 and rec.meta["held_samples"] == 1
+
+
+def test_an_empty_cell_of_an_uneven_clock_is_named_by_its_file_row(tmp_path):
+    """Resampling must not hold the previous value over a missing reading."""
+    path = tmp_path / "hole.csv"
+    path.write_text("datetime;Flow\n2020-03-09 10:14:00;32\n2020-03-09 10:14:01;33\n"
+                    "2020-03-09 10:14:03;\n2020-03-09 10:14:04;32\n2020-03-09 10:14:05;32\n")
+    with pytest.raises(ValueError, match=r"hole.csv: column 'Flow', row 2 \(line 4\): missing"):
+        read_csv(path, units={"Flow": "L/min"}, nominal_rows=2)
 
 
 def test_monitor_ignores_a_marked_gap(tmp_path):

@@ -115,3 +115,20 @@ def test_valve_files_delay_and_candidates():
     assert df["in_time"].mean() >= 0.7, df[["name", "delay"]]
     kept = df[df["in_time"]]["true_kept"]
     assert kept.mean() >= 0.85, df[["name", "delay", "candidates"]]
+
+
+def test_a_file_that_cannot_be_read_is_a_row_with_its_error(tmp_path):
+    """One broken file in a study over many: its row says why, the others go on."""
+    src = _skab("valve1/0")
+    folder = tmp_path / "valve1"
+    folder.mkdir()
+    lines = src.read_text(encoding="utf-8-sig").splitlines()
+    broken = folder / "99.csv"                 # an empty flow reading: data row 500
+    cells = lines[501].split(";")
+    cells[8] = ""
+    broken.write_text("\n".join(lines[:501] + [";".join(cells)] + lines[502:]) + "\n")
+    row = rd.evaluate_file(broken)
+    assert row["error"] is not None and "column 'Flow', row 500 (line 502)" in row["error"]
+    assert row["name"] == "valve1/99" and not row["in_time"] and row["true_kept"] is False
+    good = rd.evaluate_file(src)
+    assert good["error"] is None and good["in_time"]

@@ -35,7 +35,7 @@ import re
 import warnings
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import Any, NamedTuple
 
 import numpy as np
 import pandas as pd
@@ -43,7 +43,7 @@ import pandas as pd
 from .jsonutil import to_jsonable
 
 __all__ = ["Recording", "read_csv", "check_samples", "default_nominal_window", "KNOWN_UNITS",
-           "NOMINAL_FRACTION", "regularize", "detect_separator", "gap_mask", "SEPARATORS"]
+           "NOMINAL_FRACTION", "regularize", "ClockGrid", "detect_separator", "gap_mask", "SEPARATORS"]
 
 #: Units a sidecar may name; the pipeline works in degC and kPa absolute.
 KNOWN_UNITS: frozenset[str] = frozenset({"degC", "kPa", "K", "Pa", "bar", "L/s", "m3/s", "rpm",
@@ -391,23 +391,87 @@ def _datetime_seconds(values: pd.Series, src: str, column: str) -> tuple[np.ndar
     return sec.astype(float), pd.Timestamp(ns[0]).isoformat()
 
 
-def regularize(time: np.ndarray, sample_time: float | None = None, source: str = "recording",
-               max_jitter: float = MAX_JITTER, max_fill: int = MAX_FILL,
-               ) -> tuple[np.ndarray, np.ndarray, list[list[float]], int]:
-    """Put an uneven clock on the grid of its median step (docs/real_data.md section 2).
+class ClockGrid(NamedTuple):
+    """Where :func:`regularize` puts the samples of an uneven clock."""
 
-    Sample ``i`` goes to grid point ``k_i = round((t_i - t_0) / dt)``; its time may
-    differ from ``t_0 + k_i dt`` by at most ``max_jitter * dt``.  Grid points no
-    sample went to are *missing*.  Nothing is interpolated: the caller holds the
-    previous value there, and a run of more than ``max_fill`` missing points is a
-    **gap**, returned so that the monitor ignores those samples.
+    #: Grid point ``k_i`` of every sample.
+    index: np.ndarray
+    #: One flag per grid point: no sample there.
+    missing: np.ndarray
+    #: ``[t_before, t_after]`` [s after the first sample, on the grid] of every run of more
+    #: than ``max_fill`` missing points.
+    gaps: list[list[float]]
+    #: Missing points in runs of at most ``max_fill`` (filled by holding).
+    held: int
+    #: The grid's step [s].
+    step: float
+    #: Samples stamped like their predecessor and put on the next, free grid point.
+    moved: int
+
+
+def _clock_fit(time: np.ndarray, d: np.ndarray, dt: float, free: bool, tol: float,
+               off_grid: np.ndarray, source: str, max_jitter: float
+               ) -> tuple[np.ndarray, np.ndarray, float]:
+    """:func:`regularize` where ``t_0 + k dt`` does not fit: repeated stamps, a drifting
+    clock.  Grid points from the steps, the step (if ``free``) from a least-squares line."""
+    def fail(i: int, extra: str = "") -> ValueError:
+        return _fail(source, "time", i, "not uniformly sampled at {row}",
+                     f": step {float(d[i - 1])!r} s, expected {dt!r} s (or a whole multiple, "
+                     f"within {max_jitter:.0%}){extra}")
+    n = np.rint(d / dt).astype(np.int64)
+    moved = np.zeros(time.size, dtype=bool)
+    for j in np.flatnonzero(n < 1):
+        if d[j] == 0.0 and j + 1 < n.size and n[j + 1] >= 2 and not moved[j]:
+            n[j], n[j + 1] = 1, n[j + 1] - 1   # the truncated stamp: the free point after it
+            moved[j + 1] = True
+            continue
+        if off_grid.size:
+            raise fail(int(off_grid[0]))
+        i = int(j) + 1
+        raise _fail(source, "time", i, "two samples within one sample time at {row}",
+                    f" ({float(time[i - 1])!r} and {float(time[i])!r} s, step {dt!r} s)")
+    k = np.concatenate([[0], np.cumsum(n)])
+    kept = ~moved
+    slope, icpt = np.polyfit(k[kept].astype(float), time[kept], 1)
+    if free and abs(slope - dt) > _REL_TOL * dt:
+        dt = float(slope)              # else the median step, as written
+    bad = np.flatnonzero(kept & (np.abs((time - icpt) / dt - k) > tol))
+    if bad.size or abs(slope - dt) > _REL_TOL * dt:
+        i = int(off_grid[0]) if off_grid.size else int(bad[0]) if bad.size else 1
+        raise fail(i, f"; the clock's least-squares step is {float(slope)!r} s")
+    return k, moved, dt
+
+
+def regularize(time: np.ndarray, sample_time: float | None = None, source: str = "recording",
+               max_jitter: float = MAX_JITTER, max_fill: int = MAX_FILL) -> ClockGrid:
+    """Put an uneven clock on a uniform grid (docs/real_data.md section 2).
+
+    Sample ``i`` goes ``n_i = round((t_i - t_{i-1}) / dt)`` grid points after
+    sample ``i - 1``, with ``dt`` the median step (or ``sample_time``).  Two
+    rules for real clocks:
+
+    * A sample **stamped like its predecessor** (a clock that writes whole
+      seconds while the logger runs slightly faster) takes the next grid point
+      when no sample is there (the following step is at least two), and counts
+      as *moved*; otherwise it is an error.
+    * The grid's step is the median step when every sample lies within
+      ``max_jitter * dt`` of ``t_0 + k_i dt``.  A clock whose rate differs a
+      little from its median step (a drift of 1e-4 builds up to a whole sample
+      over 10 000 samples) gets the least-squares step of ``t_i`` on ``k_i``
+      instead, and the samples must lie within ``max_jitter * dt`` of that line.
+
+    Grid points no sample went to are *missing*.  Nothing is interpolated: the
+    caller holds the previous value there, and a run of more than ``max_fill``
+    missing points is a **gap**, returned so that the monitor ignores those
+    samples.
 
     Parameters
     ----------
     time : ndarray
-        Sample times [s], strictly increasing.
+        Sample times [s], non-decreasing.
     sample_time : float, optional
-        The step ``dt`` [s]; it must be the median step (None: the median step).
+        The step ``dt`` [s]; it must be the clock's step (the median step, or the
+        least-squares step of a drifting clock) within 1e-6 (None: that step).
     source : str
         Names the data in error messages.
     max_jitter : float
@@ -417,59 +481,53 @@ def regularize(time: np.ndarray, sample_time: float | None = None, source: str =
 
     Returns
     -------
-    grid_index : ndarray of int
-        ``k_i`` for every sample.
-    missing : ndarray of bool
-        One flag per grid point: no sample there.
-    gaps : list of [float, float]
-        ``[t_before, t_after]`` [s, on the grid] of every run of more than
-        ``max_fill`` missing points: the last sample before and the first after.
-    held : int
-        Missing points in runs of at most ``max_fill`` (filled by holding).
+    ClockGrid
+        ``index``, ``missing``, ``gaps``, ``held``, ``step`` and ``moved``.
 
     Raises
     ------
     ValueError
-        When ``sample_time`` is not the median step, a sample is off the grid by
+        When ``sample_time`` is not the clock's step, a sample is off the grid by
         more than ``max_jitter``, or two samples fall on one grid point.
 
     Examples
     --------
-    >>> k, missing, gaps, held = regularize(np.array([0., 1., 3., 4., 9., 10.]))
-    >>> k.tolist(), gaps, held
-    ([0, 1, 3, 4, 9, 10], [[4.0, 9.0]], 1)
+    >>> g = regularize(np.array([0., 1., 3., 4., 9., 10.]))
+    >>> g.index.tolist(), g.gaps, g.held, g.step
+    ([0, 1, 3, 4, 9, 10], [[4.0, 9.0]], 1, 1.0)
+    >>> regularize(np.array([0., 1., 1., 3., 4.])).index.tolist()   # a whole-second clock
+    [0, 1, 2, 3, 4]
     """
+    time = np.asarray(time, dtype=float)
     d = np.diff(time)
-    med = float(np.median(d))
+    if (d < 0).any():
+        i = int(np.flatnonzero(d < 0)[0]) + 1
+        raise _fail(source, "time", i, "time not increasing at {row}",
+                    f" ({float(time[i - 1])!r} then {float(time[i])!r})")
+    if not (d > 0).any():
+        raise _fail(source, "time", 1, "time not increasing at {row}",
+                    f" ({float(time[0])!r} then {float(time[1])!r})")
+    med = float(np.median(d[d > 0]))
     dt = med if sample_time is None else float(sample_time)
-    rel = abs(dt - med) / dt
-    if rel > _REL_TOL and sample_time is not None:
-        off = np.flatnonzero(np.abs(d - dt) > _REL_TOL * dt)
-        i = int(off[0]) + 1 if off.size else 1
+    pos = (time - time[0]) / dt
+    k = np.rint(pos).astype(np.int64)
+    tol = max_jitter + _REL_TOL + 4 * np.finfo(float).eps * max(1.0, float(np.max(np.abs(pos))))
+    off_grid = np.flatnonzero(np.abs(pos - k) > tol)
+    moved = np.zeros(time.size, dtype=bool)
+    if off_grid.size or (np.diff(k) < 1).any():
+        k, moved, dt = _clock_fit(time, d, dt, sample_time is None, tol, off_grid, source,
+                                  max_jitter)
+    elif abs(dt - med) > _REL_TOL * dt:
+        i = int(np.flatnonzero(np.abs(d - dt) > _REL_TOL * dt)[0]) + 1
         raise _fail(source, "time", i, "not uniformly sampled at {row}",
                     f": step {float(d[i - 1])!r} s, expected {dt!r} s (the median step is "
                     f"{med!r} s)")
-    pos = (time - time[0]) / dt
-    k = np.rint(pos).astype(np.int64)
-    jit = np.abs(pos - k)
-    tol = max_jitter + _REL_TOL + 4 * np.finfo(float).eps * max(1.0, float(np.max(np.abs(pos))))
-    bad = np.flatnonzero(jit > tol)
-    if bad.size:
-        i = int(bad[0])
-        raise _fail(source, "time", i, "not uniformly sampled at {row}",
-                    f": step {float(d[i - 1])!r} s, expected {dt!r} s (or a whole multiple, "
-                    f"within {max_jitter:.0%})")
-    same = np.flatnonzero(np.diff(k) < 1)
-    if same.size:
-        i = int(same[0]) + 1
-        raise _fail(source, "time", i, "two samples within one sample time at {row}",
-                    f" ({float(time[i - 1])!r} and {float(time[i])!r} s, step {dt!r} s)")
     missing = np.ones(int(k[-1]) + 1, dtype=bool)
     missing[k] = False
     runs = np.diff(k) - 1
     gaps = [[float(k[i] * dt), float(k[i + 1] * dt)] for i in np.flatnonzero(runs > max_fill)]
     held = int(runs[(runs > 0) & (runs <= max_fill)].sum())
-    return k, missing, gaps, held
+    return ClockGrid(k, missing, gaps, held, float(dt), int(moved.sum()))
 
 
 def read_csv(path: str | Path, *, sep: str | None = None, columns: list[str] | None = None,
@@ -628,8 +686,11 @@ def _resample(frame: pd.DataFrame, meta: dict[str, Any], src: str, notes: list[s
     if "time" not in frame.columns or len(frame) < 3:
         return frame, meta, np.zeros(0)
     t = pd.to_numeric(frame["time"], errors="coerce").to_numpy(dtype=float)
-    if not np.all(np.isfinite(t)) or (np.diff(t) <= 0).any():
+    if not np.all(np.isfinite(t)) or (np.diff(t) < 0).any():
         return frame, meta, t
+    values = frame.drop(columns="time").apply(pd.to_numeric, errors="coerce")
+    if not np.all(np.isfinite(values.to_numpy(dtype=float))):
+        return frame, meta, t          # an empty or non-numeric cell: named by its file row
     d = np.diff(t)
     dt = meta.get("sample_time")
     dt_ok = isinstance(dt, (int, float)) and not isinstance(dt, bool) and dt > 0
@@ -637,8 +698,8 @@ def _resample(frame: pd.DataFrame, meta: dict[str, Any], src: str, notes: list[s
     tol = _REL_TOL * step + 4 * np.finfo(float).eps * max(abs(t[0]), abs(t[-1]))
     if not dt_ok and dt is not None or np.all(np.abs(d - step) <= tol):
         return frame, meta, t
-    k, missing, gaps, held = regularize(t, float(dt) if dt_ok else None, src)
-    step = float(dt) if dt_ok else float(np.median(d))
+    g = regularize(t, float(dt) if dt_ok else None, src)
+    k, missing, gaps, held, step = g.index, g.missing, g.gaps, g.held, g.step
     if missing.size > 10 * t.size + 1000:
         i = int(np.argmax(np.diff(k))) + 1
         raise _fail(src, "time", i, "a gap of {row}",
@@ -652,10 +713,14 @@ def _resample(frame: pd.DataFrame, meta: dict[str, Any], src: str, notes: list[s
     meta["gaps"] = [[float(t[0] + a), float(t[0] + b)] for a, b in gaps] + list(
         meta.get("gaps") or [])
     meta["held_samples"] = held
+    meta["moved_samples"] = g.moved
     meta["resampled_from_rows"] = int(t.size)
     longest = max((b - a for a, b in gaps), default=0.0)
     marked = (f"{len(gaps)} gap(s) marked (longest {longest:g} s), ignored by the monitor"
               if gaps else "no gap marked")
-    notes.append(f"{src}: uneven clock resampled to its median step {step!r} s: "
-                 f"{held} single missing sample(s) held, {marked}")
+    moved = (f", {g.moved} sample(s) stamped like the one before put on the next grid point"
+             if g.moved else "")
+    kind = "median step" if step == float(np.median(d[d > 0])) else "least-squares step"
+    notes.append(f"{src}: uneven clock resampled to its {kind} {step!r} s: "
+                 f"{held} single missing sample(s) held, {marked}{moved}")
     return grid, meta, t

@@ -549,15 +549,24 @@ class MonitorConfig:
 
 
 
+#: Largest relative difference between a diagnosis step and a whole number of samples
+#: that :func:`samples_per_step` rounds away (a logger whose clock runs at 1.0004 s per
+#: nominal second); a larger one is an error.
+STEP_TOLERANCE: float = 0.01
+
+
 def samples_per_step(step_time: float, dt: float) -> int:
     """Samples per diagnosis step; ``step_time`` must be a whole multiple of ``dt`` [s].
 
-    >>> samples_per_step(1.0, 0.02)
-    50
+    Within :data:`STEP_TOLERANCE` of a whole multiple it is rounded to it, so the
+    step is ``spt * dt`` in the recording's clock.
+
+    >>> samples_per_step(1.0, 0.02), samples_per_step(1.0, 1.0004)
+    (50, 1)
     """
     s = step_time / dt
     spt = int(round(s))
-    if spt < 1 or abs(spt - s) > 1e-6 * max(1.0, s):
+    if spt < 1 or abs(spt - s) > STEP_TOLERANCE * s:
         raise ValueError(f"step_time: expected a whole multiple of the sample time {dt} s, "
                          f"got {step_time} s")
     return spt

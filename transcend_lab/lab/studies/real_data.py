@@ -159,32 +159,41 @@ def evaluate_file(name_or_path: str | Path, model: str | ModelFile = "skab",
     ``delay`` [s] (None without an alarm), ``early`` (first alarm before the
     change), ``in_time`` (``0 <= delay <= limit``), ``candidates``, ``true_fault``
     (from the folder: valve1 -> Rvalve_in+, valve2 -> Rvalve_out+, else None),
-    ``true_kept``, ``other_valve_excluded`` and ``seconds`` (wall time of the
-    diagnosis).
+    ``true_kept``, ``other_valve_excluded``, ``seconds`` (wall time of the
+    diagnosis) and ``error``: None, or the one-line message of a file that could
+    not be read or diagnosed (the row then has no alarm and no candidates; the
+    study goes on with the other files).
     """
     p = Path(name_or_path)
     if not p.suffix:
         p = datasets.skab(str(name_or_path), download=False)
     name = f"{p.parent.name}/{p.stem}"
     spec = _spec(model)
+    true = TRUE_FAULT.get(p.parent.name)
     t0 = _time.perf_counter()
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")
-        run = diagnose_recording(p, model=spec, config=config)
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            run = diagnose_recording(p, model=spec, config=config)
+        cps = skab_change_points(p)
+    except ValueError as exc:
+        return {"name": name, "first_change": None, "detected_at": None, "delay": None,
+                "early": False, "in_time": False, "candidates": [], "true_fault": true,
+                "true_kept": None if true is None else False,
+                "other_valve_excluded": None, "seconds": _time.perf_counter() - t0,
+                "error": str(exc)}
     wall = _time.perf_counter() - t0
-    cps = skab_change_points(p)
     first = float(cps[0]) if cps.size else None
     det = run.trace.detected_at
     delay = None if det is None or first is None else float(det) - first
     cands = sorted(str(c) for c in run.result.candidates)
-    true = TRUE_FAULT.get(p.parent.name)
     other = {"Rvalve_in+": "Rvalve_out+", "Rvalve_out+": "Rvalve_in+"}.get(true or "")
     return {"name": name, "first_change": first, "detected_at": det, "delay": delay,
             "early": delay is not None and delay < 0,
             "in_time": delay is not None and 0 <= delay <= limit, "candidates": cands,
             "true_fault": true, "true_kept": None if true is None else true in cands,
             "other_valve_excluded": None if other is None else other not in cands,
-            "seconds": wall}
+            "seconds": wall, "error": None}
 
 
 def evaluate_files(names: list[str] | None = None, model: str | ModelFile = "skab",
@@ -287,15 +296,22 @@ def nab_comparison(names: list[str] | None = None, model: str | ModelFile = "ska
     Over every labelled file in the cache (the anomaly-free record has no change
     point and is left out, as in SKAB's leaderboard); one row per window
     convention (``window`` None: 10 % of ``duration / n_changes``; else seconds)
-    and placement.  Columns ``window``, ``side``, ``monitor``, ``periodic``.
+    and placement.  Columns ``window``, ``side``, ``monitor``, ``periodic``; a file
+    that cannot be read is left out of both scores and named, with its error, in
+    ``attrs['skipped']``.
     """
     spec = _spec(model)
     cfg = model_monitor_config(spec) if config is None else config
     names = [n for n in available(names) if not n.startswith("anomaly-free")]
     cps, dets, pers, durs = [], [], [], []
+    skipped: dict[str, str] = {}
     for n in names:
         p = datasets.skab(n, download=False)
-        rec = _read(p, spec)
+        try:
+            rec = _read(p, spec)
+        except ValueError as exc:
+            skipped[n] = str(exc)
+            continue
         al = continuing_alarms(rec, replace(cfg, signals=tuple(spec.sensors)))
         d = [np.asarray(v, dtype=float) for v in al.values()]
         dets.append(np.sort(np.concatenate(d)) if d else np.zeros(0))
@@ -308,4 +324,6 @@ def nab_comparison(names: list[str] | None = None, model: str | ModelFile = "ska
             rows.append({"window": "10 % rule" if w is None else f"{w:g} s", "side": side,
                          "monitor": nab_score(cps, dets, durs, side=side, window=w),
                          "periodic": nab_score(cps, pers, durs, side=side, window=w)})
-    return pd.DataFrame(rows)
+    out = pd.DataFrame(rows)
+    out.attrs["skipped"] = skipped
+    return out
