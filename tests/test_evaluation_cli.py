@@ -50,7 +50,8 @@ def test_quick_smoke_covers_every_scenario_and_writes_every_file(
                  "accuracy_vs_noise.png", "detection_vs_effect.png", "lost_by_rule.png"):
         assert (out / name).exists(), name
     faulty = runs[runs["fault"].notna() & (runs["status"] == "ok")]
-    assert faulty["effect_h"].notna().all() and runs.loc[runs["fault"].isna(), "effect_h"].isna().all()
+    assert faulty["effect_h"].notna().all()
+    assert runs.loc[runs["fault"].isna(), "effect_h"].isna().all()
 
 
 def _free_port() -> int:

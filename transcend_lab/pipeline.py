@@ -242,9 +242,10 @@ class Assumptions:
     The paper's method assumes abrupt faults and a model whose every sign holds.
     Measured over plants that differ from the model and faults that develop over
     seconds (the evaluation sweep), the attributes below decide whether the true
-    fault survives and whether fault-free data stay silent; :data:`ROBUST` (the default of :func:`diagnose`,
-    :func:`diagnose_recording`, the command line and the evaluation) relaxes
-    each on physical grounds; :data:`PAPER` keeps the paper's, under which its
+    fault survives and whether fault-free data stay silent; :data:`ROBUST` (the
+    default of :func:`diagnose`, :func:`diagnose_recording`, the command line and
+    the evaluation) relaxes each on physical grounds; :data:`PAPER` keeps the
+    paper's, under which its
     Fig. 5 and Fig. 6 results come out exactly (docs/signals.md section 10).
     The components themselves (``cooling_model``, ``Transcend``,
     ``MonitorConfig``) default to the paper's method, so that each reproduces

@@ -43,7 +43,8 @@ import pandas as pd
 from .jsonutil import to_jsonable
 
 __all__ = ["Recording", "read_csv", "check_samples", "default_nominal_window", "KNOWN_UNITS",
-           "NOMINAL_FRACTION", "regularize", "ClockGrid", "detect_separator", "gap_mask", "SEPARATORS"]
+           "NOMINAL_FRACTION", "regularize", "ClockGrid", "detect_separator", "gap_mask",
+           "SEPARATORS"]
 
 #: Units a sidecar may name; the pipeline works in degC and kPa absolute.
 KNOWN_UNITS: frozenset[str] = frozenset({"degC", "kPa", "K", "Pa", "bar", "L/s", "m3/s", "rpm",

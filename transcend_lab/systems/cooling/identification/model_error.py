@@ -14,9 +14,9 @@ import numpy as np
 
 from ....diagnosis import identification as gid
 from ..constants import PlantParams
+from ..tolerance import toleranced
 from .calibration import Calibration, _cap_closed, _level_vector, _solve_levels
 from .fit import CandidateFit, _Problem
-from ..tolerance import toleranced
 from .settings import MODEL_UNCERTAINTY, SIGNALS
 from .window import _Data
 
