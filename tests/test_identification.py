@@ -369,3 +369,21 @@ def test_structurally_equivalent_faults_are_indistinguishable():
     assert "Rhose_lo+" in ident["Rblock+"]["indistinguishable_from"]
     assert "Rblock+" in ident["Rhose_lo+"]["indistinguishable_from"]
     assert abs(ident["Rblock+"]["chi2"] - ident["Rhose_lo+"]["chi2"]) < 3.84
+
+
+def test_a_plant_at_its_own_cap_is_fitted_with_the_cap_relieving():
+    """Draw 1 of the evaluation's +-20 % set vented on its warm-up and sits at its cap
+    (91 kPa, within the cap's tolerance): a fan failure then vents coolant instead of
+    raising the pressure. The data choose the model whose cap relieves there, and the
+    true fault comes first, accepted, its interval holding the fan's 50 %."""
+    from transcend_lab.lab.evaluation.grid import RunSpec
+
+    plant = RunSpec(0, "nominal", 1.0, 1.0, 0, 1, 0.2).plant()
+    rec = tl.testbed.simulate("fan_failure", seed=0, fault_size=0.5, **plant)
+    run = diagnose_recording(rec)
+    top = run.result.identification[0]
+    assert top["fault"] == "Grad-" and not top["rejected"] and top["at_cap"]
+    assert top["size_interval"][0] <= 0.5 <= top["size_interval"][1]
+    cal = ci.calibrate(rec)
+    assert ci.at_cap(cal, PlantParams().P_cap, 0.2).at_cap
+    assert ci.at_cap(cal, 1.5 * PlantParams().P_cap, 0.2) is None

@@ -58,6 +58,7 @@ from .calibration import (  # noqa: F401
     Calibration,
     CalibrationError,
     _outputs,
+    at_cap,
     calibrate,
 )
 from .fault_models import (  # noqa: F401

@@ -20,7 +20,7 @@ from ..testbed.plant import outputs as _outputs
 from ..testbed.plant import rhs, steady_state
 from .settings import _WALL, CALIBRATED, SIGNALS
 
-__all__ = ["CalibrationError", "Calibration", "calibrate", "LEVELS", "CAP_MARGIN"]
+__all__ = ["CalibrationError", "Calibration", "calibrate", "at_cap", "LEVELS", "CAP_MARGIN"]
 
 
 class CalibrationError(ValueError):
@@ -51,6 +51,10 @@ class Calibration:
         Thermostat opening at the operating point.
     window : (float, float)
         The nominal window [s].
+    at_cap : bool
+        The model's pressure cap relieves at the operating pressure (:func:`at_cap`):
+        any rise of the top-tank pressure vents coolant.  False: the cap's setting
+        lies above the operating pressure.
     """
 
     params: PlantParams
@@ -61,6 +65,7 @@ class Calibration:
     opening: float
     window: tuple[float, float]
     tolerance: np.ndarray = field(default_factory=lambda: np.ones(3))
+    at_cap: bool = False
 
     @property
     def calibrated(self) -> dict[str, float]:
@@ -226,10 +231,66 @@ def _cap_closed(p: PlantParams, y: np.ndarray) -> tuple[PlantParams, np.ndarray]
     once.  The setting is lifted to ``CAP_MARGIN`` above the top-tank
     pressure (the steady state does not change: the cap is closed).
     """
-    p_top = float(_outputs(y, p)["P_top"]) * 1e3 - p.p_atm
+    p_top = _top_pressure(p, y)
     if p_top > p.P_cap - CAP_MARGIN:
         p = replace(p, P_cap=p_top + CAP_MARGIN)
     return p, y
+
+
+def _top_pressure(p: PlantParams, y: np.ndarray) -> float:
+    """Top-tank pressure [Pa gauge] of state ``y``."""
+    return float(_outputs(y, p)["P_top"]) * 1e3 - p.p_atm
+
+
+def _relieving(p: PlantParams, y: np.ndarray) -> PlantParams:
+    """``p`` with its cap relieving at the top-tank pressure of ``y``."""
+    return replace(p, P_cap=_top_pressure(p, y))
+
+
+def at_cap(cal: Calibration, cap: float, uncertainty: float) -> Calibration | None:
+    """The calibration with the cap relieving at the operating pressure, if it may.
+
+    A plant that vented through its pressure cap while it warmed up sits exactly
+    at its relief pressure: there the cap is closed (the nominal window is
+    steady), and any later rise of the pressure vents coolant for good, which a
+    model whose cap opens higher does not predict (a fan failure then raises the
+    pressures, and the temperatures through the radiator's wetted area, in the
+    model but not in the plant).  The nominal window cannot tell whether the
+    plant is there; the cap's setting can: it is known to within ``uncertainty``
+    (relative), so a plant whose top-tank pressure is at least
+    ``(1 - uncertainty) cap`` may sit at its cap, and this returns that model.
+    :func:`~transcend_lab.systems.cooling.identification.identify` lets the data
+    choose between the two (docs/identification.md section 3).
+
+    Parameters
+    ----------
+    cal : Calibration
+        The calibration (cap above the operating pressure).
+    cap : float
+        The cap's relief setting of the uncalibrated model [Pa gauge].
+    uncertainty : float
+        Its relative tolerance.
+
+    Returns
+    -------
+    Calibration or None
+        With ``P_cap`` at the operating pressure and ``at_cap`` True; None when the
+        operating pressure lies below the cap's tolerance.
+
+    Examples
+    --------
+    >>> import transcend_lab as tl
+    >>> cal = calibrate(tl.testbed.simulate('nominal', duration=30.0, seed=1))
+    >>> at_cap(cal, PlantParams().P_cap, 0.2) is None        # 76 kPa, cap 103 +- 20 %
+    True
+    >>> hot = at_cap(cal, 90e3, 0.2)
+    >>> hot.at_cap, round(hot.params.P_cap / 1e3, 1)
+    (True, 75.6)
+    """
+    p_top = _top_pressure(cal.params, cal.state)
+    if p_top < (1.0 - uncertainty) * cap:
+        return None
+    return replace(cal, params=_relieving(cal.params, cal.state), at_cap=True)
 
 
 def calibrate(recording: Recording, params: PlantParams | None = None,

@@ -15,7 +15,7 @@ import numpy as np
 from ....diagnosis import identification as gid
 from ..constants import PlantParams
 from ..tolerance import toleranced
-from .calibration import Calibration, _cap_closed, _level_vector, _solve_levels
+from .calibration import Calibration, _cap_closed, _level_vector, _relieving, _solve_levels
 from .fit import CandidateFit, _Problem
 from .settings import MODEL_UNCERTAINTY, SIGNALS
 from .window import _Data
@@ -57,7 +57,8 @@ def _ensemble(cal: Calibration, draws: int, uncertainty: float, seed: int
     Each draw perturbs the calibrated model's coefficients
     (:func:`perturbed_params`, ``uncertainty``) and the nominal levels by their
     standard errors (the nominal window's noise), then solves the calibration
-    knobs again; draws whose levels the model cannot reach are left out.
+    knobs again; draws whose levels the model cannot reach are left out.  A
+    calibration at its cap (``cal.at_cap``) gives draws at their own caps.
     """
     if draws <= 0:
         return []
@@ -72,6 +73,8 @@ def _ensemble(cal: Calibration, draws: int, uncertainty: float, seed: int
         try:
             p, y, o = _solve_levels(p, t, cal.tolerance, near=cal.state)
             p, y = _cap_closed(p, y)
+            if cal.at_cap:
+                p = _relieving(p, y)
         except (ValueError, np.linalg.LinAlgError):
             continue
         out.append((p, y, float(o["x"])))

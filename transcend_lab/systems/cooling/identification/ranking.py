@@ -18,7 +18,7 @@ from ....core.recording import Recording
 from ....core.symbols import Fault
 from ....diagnosis import identification as gid
 from ..constants import PlantParams
-from .calibration import Calibration, calibrate
+from .calibration import Calibration, at_cap, calibrate
 from .fault_models import FaultModel, fault_model
 from .fit import CandidateFit, candidate_fit, candidate_start
 from .model_error import _ensemble, _model_error
@@ -97,6 +97,7 @@ def _entry(cf: CandidateFit, cal: Calibration, data: _Data, me: gid.ModelError,
         "chi2": chi2, "samples": int(data.keep.sum()), "parameters": k,
         "score": gid.aic(chi2, k), "rejected": rejected, "reason": reason,
         "window": [float(data.window[0]), float(data.window[1])],
+        "at_cap": bool(cal.at_cap),
     }
     if fm.kind == "leak":
         out["diameter_mm"] = float(cf.size)
@@ -110,7 +111,7 @@ def _unfitted(fault: str, reason: str) -> dict[str, Any]:
             "onset": None, "ramp": None,
             "rms_sigma": {}, "model_sigma": {}, "chi2": None, "samples": 0, "parameters": 0,
             "score": None, "rejected": True, "reason": f"not identified: {reason}",
-            "window": None}
+            "window": None, "at_cap": None}
 
 
 def identify(recording: Recording, result: Any, *, trace: Any = None,
@@ -181,9 +182,9 @@ def identify(recording: Recording, result: Any, *, trace: Any = None,
     if isinstance(draws, bool) or not isinstance(draws, int) or draws < 0:
         raise ValueError(f"draws: expected an int >= 0, got {draws!r}")
     onset, win, _ = _window(recording, result, trace, float(window))
+    base = PlantParams() if params is None else params
     cal = calibrate(recording, params, sigma)
     data = _data(recording, cal, onset, win)
-    ensemble = _ensemble(cal, draws, model_uncertainty, seed)
     entries: list[dict[str, Any]] = []
     models: list[FaultModel] = []
     for c in sorted(str(c) for c in result.candidates):
@@ -192,6 +193,13 @@ def identify(recording: Recording, result: Any, *, trace: Any = None,
         except ValueError as exc:
             entries.append(_unfitted(c, str(exc).split(": ", 1)[-1]))
     starts = [candidate_start(cal, fm, data) for fm in models]
+    capped = at_cap(cal, base.P_cap, model_uncertainty) if models else None
+    if capped is not None:
+        # the plant may sit at its cap: the data choose (the best start of either model)
+        alt = [candidate_start(capped, fm, data) for fm in models]
+        if min(st.cost for st in alt) < min(st.cost for st in starts):
+            cal, starts = capped, alt
+    ensemble = _ensemble(cal, draws, model_uncertainty, seed)
     accepted: dict[str, np.ndarray] = {}   # weighted data residuals of the accepted fits
     if models:
         best = min(st.cost for st in starts)
