@@ -86,15 +86,18 @@ def plot_monitor(recording: Recording, details: Mapping[str, SignalMonitorResult
 
 
 def plot_delays(table: pd.DataFrame, limit: float = 60.0) -> Figure:
-    """Detection delay per file (first alarm minus first labelled change point)."""
+    """Detection delay per file (first alarm minus first labelled change point); a file
+    with an ``error`` (not read) is marked so."""
     fig, ax = plt.subplots(figsize=(7, 0.35 * len(table) + 1.2))
     d = table["delay"].astype(float).to_numpy()
     y = np.arange(len(table))
     colours = ["C2" if 0 <= v <= limit else "C3" for v in np.nan_to_num(d, nan=1e9)]
     ax.barh(y, np.nan_to_num(d, nan=0.0), color=colours)
-    for yi, v in zip(y, d, strict=True):
+    errors = table["error"] if "error" in table.columns else [None] * len(table)
+    for yi, v, err in zip(y, d, errors, strict=True):
         if not np.isfinite(v):
-            ax.text(0, yi, " no alarm", va="center", fontsize=8)
+            ax.text(0, yi, " not read" if isinstance(err, str) else " no alarm", va="center",
+                    fontsize=8)
     ax.axvline(0, color="k", lw=0.8)
     ax.axvline(limit, color="k", lw=0.8, ls="--")
     ax.set_yticks(y)
