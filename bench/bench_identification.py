@@ -8,7 +8,8 @@ Issue 11's benchmark, two parts.
   result (best of ``repeat`` runs, wall clock, one process).  Rows: the slowest
   and the mean identification per recording [s] (target <= 5 s on one core),
   and identification over the rest of the pipeline (monitor and engine) as a
-  ratio, measured in the same run.
+  ratio, measured in the same run; and the slowest and mean on a plant that sits
+  at its own cap (evaluation draw 1), where every start is computed twice.
 * **Ranking on mismatched plants** (:mod:`transcend_lab.lab.studies.identification`):
   every fault scenario x ``seeds`` noise seeds, each on its own plant with
   every coefficient drawn within +-20 % (draw = seed).  Rows: ``top1_rate``
@@ -33,6 +34,7 @@ from pathlib import Path
 import pandas as pd
 
 from bench.common import row
+from transcend_lab.lab.evaluation.grid import RunSpec
 from transcend_lab.lab.studies.identification import identification_run, sweep_metrics
 from transcend_lab.pipeline import diagnose_recording
 from transcend_lab.systems.cooling import identification as ci
@@ -46,10 +48,11 @@ def _one(spec: tuple[str, int]) -> dict:
     return identification_run(spec[0], spec[1], mismatch=0.2)
 
 
-def _cost(names: list[str], repeat: int) -> dict[str, dict[str, float]]:
+def _cost(names: list[str], repeat: int, plant: dict | None = None
+          ) -> dict[str, dict[str, float]]:
     out = {}
     for name in names:
-        rec = simulate(name, seed=0)
+        rec = simulate(name, seed=0, **(plant or {}))
         t0 = time.perf_counter()
         run = diagnose_recording(rec, identify=False)
         t_pipe = time.perf_counter() - t0
@@ -72,6 +75,11 @@ def run(quick: bool, out_dir: Path, workers: int = 2) -> dict:
     mean = sum(c["identify_s"] for c in cost.values()) / len(cost)
     ratio = sum(c["identify_s"] for c in cost.values()) / sum(
         c["pipeline_s"] for c in cost.values())
+    # a plant at its own cap: every start is computed twice (docs/identification.md
+    # section 3); draw 1 of the evaluation's +-20 % plants vented on its warm-up
+    capped = _cost(names, 1, RunSpec(0, "nominal", 1.0, 1.0, 0, 1, 0.2).plant())
+    slow_c = max(capped, key=lambda n: capped[n]["identify_s"])
+    mean_c = sum(c["identify_s"] for c in capped.values()) / len(capped)
     seeds = range(2 if quick else 10)
     specs = [(n, k) for n in names for k in seeds]
     with ProcessPoolExecutor(workers) as ex:
@@ -86,6 +94,11 @@ def run(quick: bool, out_dir: Path, workers: int = 2) -> dict:
         row(b, f"identify, mean over {len(cost)} recordings [s]", mean, f"<= {TARGET_S:g}",
             mean <= TARGET_S),
         row(b, "identify / (monitor + engine), same recordings", ratio),
+        row(b, f"identify on a plant at its cap (evaluation draw 1), slowest recording "
+               f"({slow_c}) [s]", capped[slow_c]["identify_s"], f"<= {TARGET_S:g}",
+            capped[slow_c]["identify_s"] <= TARGET_S),
+        row(b, f"identify on a plant at its cap, mean over {len(capped)} recordings [s]",
+            mean_c, f"<= {TARGET_S:g}", mean_c <= TARGET_S),
     ]
 
     def fig(prefix: str, block: dict) -> None:
@@ -107,4 +120,4 @@ def run(quick: bool, out_dir: Path, workers: int = 2) -> dict:
             tgt = 0.90 if "diameter" in key else 0.95
             rows.append(row(b, lab, m[key], f">= {tgt:g}", m[key] >= tgt))
     frame.to_csv(out_dir / "identification_runs.csv", index=False)
-    return {"cost": cost, "metrics": m, "summary": rows}
+    return {"cost": cost, "cost_at_cap": capped, "metrics": m, "summary": rows}

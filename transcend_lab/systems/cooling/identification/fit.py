@@ -361,6 +361,14 @@ def candidate_start(cal: Calibration, fm: FaultModel, data: _Data) -> CandidateS
     return CandidateStart(prob, (th0, rp0, on0, ph0), float(r @ r))
 
 
+def start_under(cal: Calibration, fm: FaultModel, data: _Data, start: CandidateStart
+                ) -> CandidateStart:
+    """``start``'s point under another model ``cal`` (one simulation), as a start there."""
+    prob = _Problem(cal, fm, data)
+    r = prob.residuals(prob.vector(*start.start))[:data.ybar.size]
+    return CandidateStart(prob, start.start, float(r @ r))
+
+
 def candidate_fit(cal: Calibration, fm: FaultModel, data: _Data, *, sims: int | None = 30,
                   max_nfev: int = 60, start: CandidateStart | None = None) -> CandidateFit:
     """Least squares of one candidate: a starting search, then a trust-region fit.

@@ -20,7 +20,7 @@ from ....diagnosis import identification as gid
 from ..constants import PlantParams
 from .calibration import Calibration, at_cap, calibrate
 from .fault_models import FaultModel, fault_model
-from .fit import CandidateFit, candidate_fit, candidate_start
+from .fit import CandidateFit, CandidateStart, candidate_fit, candidate_start, start_under
 from .model_error import _ensemble, _model_error
 from .settings import (
     DRAWS,
@@ -114,6 +114,28 @@ def _unfitted(fault: str, reason: str) -> dict[str, Any]:
             "window": None, "at_cap": None}
 
 
+def _choose_cap(cal: Calibration, capped: Calibration, models: list[FaultModel], data: _Data,
+                starts: list[CandidateStart]) -> tuple[Calibration, list[CandidateStart]]:
+    """The model (cap above the operating pressure, or relieving there) with the better
+    best start, and every candidate's start under it (docs/identification.md section 3).
+
+    Each start is first put through the relieving model (one simulation); only where the
+    cap then opens and the prediction improves, for a candidate not hopeless either way,
+    is the starting search run again under that model.
+    """
+    n = data.ybar.size
+    best = min(st.cost for st in starts)
+    alt = []
+    for fm, st in zip(models, starts, strict=True):
+        probe = start_under(capped, fm, data, st)
+        helps = probe.cost < st.cost * (1.0 - 1e-9)     # the cap opens, for the better
+        hopeless = probe.cost > RELATIVE_REJECT * max(best, n)
+        alt.append(candidate_start(capped, fm, data) if helps and not hopeless else probe)
+    if min(st.cost for st in alt) < best:
+        return capped, alt
+    return cal, starts
+
+
 def identify(recording: Recording, result: Any, *, trace: Any = None,
              params: PlantParams | None = None, window: float = WINDOW,
              level: float = 0.95, model_uncertainty: float = MODEL_UNCERTAINTY,
@@ -195,10 +217,7 @@ def identify(recording: Recording, result: Any, *, trace: Any = None,
     starts = [candidate_start(cal, fm, data) for fm in models]
     capped = at_cap(cal, base.P_cap, model_uncertainty) if models else None
     if capped is not None:
-        # the plant may sit at its cap: the data choose (the best start of either model)
-        alt = [candidate_start(capped, fm, data) for fm in models]
-        if min(st.cost for st in alt) < min(st.cost for st in starts):
-            cal, starts = capped, alt
+        cal, starts = _choose_cap(cal, capped, models, data, starts)
     ensemble = _ensemble(cal, draws, model_uncertainty, seed)
     accepted: dict[str, np.ndarray] = {}   # weighted data residuals of the accepted fits
     if models:
