@@ -175,6 +175,7 @@ def evaluate_file(name_or_path: str | Path, model: str | ModelFile = "skab",
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")
             run = diagnose_recording(p, model=spec, config=config)
+        wall = _time.perf_counter() - t0
         cps = skab_change_points(p)
     except ValueError as exc:
         return {"name": name, "first_change": None, "detected_at": None, "delay": None,
@@ -182,7 +183,6 @@ def evaluate_file(name_or_path: str | Path, model: str | ModelFile = "skab",
                 "true_kept": None if true is None else False,
                 "other_valve_excluded": None, "seconds": _time.perf_counter() - t0,
                 "error": str(exc)}
-    wall = _time.perf_counter() - t0
     first = float(cps[0]) if cps.size else None
     det = run.trace.detected_at
     delay = None if det is None or first is None else float(det) - first
