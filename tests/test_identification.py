@@ -125,6 +125,25 @@ def test_fast_plant_response_equals_the_testbed_simulator(field, value, ramp):
         assert np.max(np.abs(fast[spec.name] - ref)) < tol, spec.name
 
 
+@pytest.mark.parametrize("ramp,close", [(0.1, 2.0), (0.0, 1.3), (0.5, 0.2)])
+def test_a_leak_that_closes_again_equals_the_testbed_simulator(ramp, close):
+    # the valve opened and closed again as the large-leak experiment does; a closing
+    # asked before the opening ended starts at its end
+    p = PlantParams()
+    ss = steady_state(p)
+    a = leak_area(8.0)
+    t, fast = ci.plant_response(p, ss.state, "a_leak", a, ramp, 4.0, 0.02, close=close)
+    c = max(close, ramp)
+    df = simulate_plant(p, (FaultEvent("a_leak", a, 0.0, ramp), FaultEvent("a_leak", 0.0, c, ramp)),
+                        4.0, 0.02, y0=ss.state.copy())
+    for spec in SENSORS:
+        ref = first_order_lag(df[spec.name].to_numpy(), 0.02, spec.tau)
+        tol = 0.05 if spec.unit == "kPa" else 2e-3
+        assert np.max(np.abs(fast[spec.name] - ref)) < tol, spec.name
+    _, kept = ci.plant_response(p, ss.state, "a_leak", a, ramp, 4.0, 0.02)
+    assert fast["P2"][-1] - kept["P2"][-1] > 10.0       # closed: kPa no longer lost
+
+
 # --------------------------------------------------------------------------- recovery
 
 
@@ -313,6 +332,32 @@ def test_perturbed_params_keep_fault_inputs_and_stay_in_tolerance():
     assert grid.MISMATCH_RULES is tolerance.TOLERANCE_RULES
     with pytest.raises(ValueError, match="uncertainty"):
         ci.perturbed_params(base, np.random.default_rng(0), 1.5)
+
+
+@pytest.mark.parametrize("open_for", [1.0, 1.5])
+def test_a_leak_that_closes_inside_the_window_is_fitted_with_its_closing(open_for):
+    # the valve shuts long before refinement ends: the window holds the closing and 20 s
+    # after it, and a leak fitted as open there was 3.4 mm (rejected) for the 8 mm hole
+    run = _run("large_leak", seed=1, open_for=open_for, duration=30.0)
+    ranked = ci.identify(run.recording, run.result, trace=run.trace)
+    top = ranked[0]
+    assert top["fault"] == "Rleak-" and not top["rejected"]
+    assert top["window"][1] - 10.0 > open_for + 10.0          # the closing is inside
+    assert abs(top["open_for"] - open_for) < 0.05
+    assert abs(top["diameter_mm"] / 8.0 - 1.0) < 0.03
+    assert top["size_interval"][0] <= 8.0 <= top["size_interval"][1]
+
+
+def test_the_large_leak_sampled_at_10_hz_gives_the_same_diameter():
+    # every fifth sample of the shipped recording: the monitor's steps then end the window
+    # three seconds later, after the valve closed at 12 s
+    rec = tl.read_csv(Path(__file__).parents[1] / "data" / "large_leak.csv")
+    df = rec.frame.iloc[::5].reset_index(drop=True)
+    tenth = tl.Recording.from_frame(df, nominal_window=[0.0, 8.0])
+    run = diagnose_recording(tenth, identify=False)
+    top = ci.identify(run.recording, run.result, trace=run.trace)[0]
+    assert top["fault"] == "Rleak-" and not top["rejected"] and top["window"][1] > 12.5
+    assert abs(top["diameter_mm"] / 8.0 - 1.0) < 0.03 and abs(top["open_for"] - 2.0) < 0.05
 
 
 def test_shipped_large_leak_text_ranks_rleak_first():

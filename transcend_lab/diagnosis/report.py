@@ -121,8 +121,10 @@ def format_identification(identification: list[dict[str, Any]],
                      f"(their best fits predict the same within noise)")
     for e in identification:
         if e.get("diameter_mm") is not None and not e.get("rejected"):
+            closed = (f", closed again {_num(e['open_for'])} s after it opened"
+                      if e.get("open_for") is not None else "")
             lines.append(f"{e['fault']}: equivalent sharp orifice {_num(e['diameter_mm'])} mm "
-                         f"(C_d = 0.62)")
+                         f"(C_d = 0.62){closed}")
     for e in identification:
         if e.get("rejected"):
             lines.append(f"rejected: {e['fault']}: {e.get('reason')}")

@@ -26,6 +26,12 @@ from .settings import (
     _ONSET_WALL,
     _RAMP0,
     _WALL,
+    BLOCK,
+    CLOSING_BEFORE,
+    CLOSING_FIT_SIMS,
+    CLOSING_GAIN,
+    CLOSING_GRID,
+    CLOSING_MIN_OPEN,
     FTOL,
     MODEL_UNCERTAINTY,
     SIGNALS,
@@ -54,6 +60,9 @@ class CandidateFit:
         The estimate in ``model.size_unit``.
     ramp, onset : float
         [s].
+    close : float or None
+        A leak that closed again: seconds from its onset to the start of the
+        closing (None: it stayed open through the window).
     prediction : ndarray
         (signals, samples) of the best fit.
     """
@@ -69,10 +78,15 @@ class CandidateFit:
     p_atm: float = math.nan
     dshift: float = 0.0          # d(size coordinate) / d(gauge) at the estimate
     theta: float = math.nan      # the size coordinate of ``size``
+    close: float | None = None   # a leak closed again this long after its onset [s]
 
     @property
     def parameters(self) -> int:
         return len(self.fit.x)
+
+    def fit_point(self, prob: _Problem) -> tuple[float, float, float, float, float | None]:
+        """(size coordinate, ramp, onset, gauge, open time) of the fit, ``prob``'s coordinate."""
+        return float(self.fit.x[0]), self.ramp, self.onset, self.gauge, self.close
 
 
 #: Prior spread of the fitted atmospheric-pressure factor of a leak candidate (log):
@@ -83,23 +97,27 @@ GAUGE_PRIOR: float = 0.115
 class _Problem:
     """Residuals of one candidate as a function of its fitted parameters.
 
-    The vector is (size, [ramp], [gauge], onset): ``ramp`` for faults that can
-    ramp, ``gauge`` (the log factor on the atmospheric pressure, with a prior
-    residual ``gauge / GAUGE_PRIOR``) for leaks, whose outflow and air-pocket
-    compliance both depend on the gauge pressure (docs/identification.md
-    section 4), and the onset relative to the start of its range.
+    The vector is (size, [ramp], [gauge], [open], onset): ``ramp`` for faults
+    that can ramp, ``gauge`` (the log factor on the atmospheric pressure, with
+    a prior residual ``gauge / GAUGE_PRIOR``) for leaks, whose outflow and
+    air-pocket compliance both depend on the gauge pressure
+    (docs/identification.md section 4), ``open`` for a leak that may close
+    again (``closing=True``: the seconds from its onset to the start of the
+    closing, which takes the opening's ramp), and the onset relative to the
+    start of its range.
     """
 
     def __init__(self, cal: Calibration, fm: FaultModel, data: _Data,
                  params: PlantParams | None = None, state: np.ndarray | None = None,
-                 opening: float | None = None) -> None:
+                 opening: float | None = None, closing: bool = False) -> None:
         self.cal, self.fm, self.data = cal, fm, data
+        self.closing = bool(closing) and fm.kind == "leak"
         self.params = cal.params if params is None else params
         self.state = cal.state if state is None else state
         self.opening = cal.opening if opening is None else opening
         self.duration = data.window[1] - data.onset[0] + 2 * data.h
         self.gauge = fm.kind == "leak"
-        self.cache: dict[tuple[float, ...], tuple[np.ndarray, np.ndarray]] = {}
+        self.cache: dict[tuple[float | None, ...], tuple[np.ndarray, np.ndarray]] = {}
         self.plants: dict[float, tuple[PlantParams, np.ndarray]] = {}
         self.budget: int | None = None      # simulations allowed before a fit must end
         # gauge pressure of the loop at the calibrated level [Pa]
@@ -158,21 +176,24 @@ class _Problem:
                 self.plants[key] = (q, y)
         return self.plants[key]
 
-    def response(self, theta: float, ramp: float, phi: float = 0.0
-                 ) -> tuple[np.ndarray, np.ndarray]:
-        key = (round(float(theta), 12), round(float(ramp), 12), round(float(phi), 12))
+    def response(self, theta: float, ramp: float, phi: float = 0.0,
+                 close: float | None = None) -> tuple[np.ndarray, np.ndarray]:
+        if close is not None and close >= self.duration:
+            close = None                      # closes after the window: stays open
+        key = (round(float(theta), 12), round(float(ramp), 12), round(float(phi), 12),
+               None if close is None else round(float(max(close, ramp)), 12))
         if key not in self.cache:
             if self.budget is not None and len(self.cache) >= self.budget:
                 raise gid.BudgetExceeded
             size = self.fm.from_internal(theta + self.shift(phi))
             p, y = self.plant(phi)
             self.cache[key] = _response(p, y, self.fm, size, ramp, self.duration,
-                                        self.data.h, self.opening)
+                                        self.data.h, self.opening, close)
         return self.cache[key]
 
-    def predict(self, theta: float, ramp: float, onset: float, phi: float = 0.0
-                ) -> np.ndarray:
-        tau, dev = self.response(theta, ramp, phi)
+    def predict(self, theta: float, ramp: float, onset: float, phi: float = 0.0,
+                close: float | None = None) -> np.ndarray:
+        tau, dev = self.response(theta, ramp, phi, close)
         d = self.data
         rel = d.t - onset
         return np.array([d.mu[i] + np.interp(rel, tau, dev[i], left=0.0)
@@ -181,11 +202,12 @@ class _Problem:
     def weighted(self, pred: np.ndarray) -> np.ndarray:
         return self.data.residuals(pred)
 
-    def split(self, x: np.ndarray) -> tuple[float, float, float, float]:
-        """(size coordinate, ramp, onset, gauge) of an optimiser vector.
+    def split(self, x: np.ndarray) -> tuple[float, float, float, float, float | None]:
+        """(size coordinate, ramp, onset, gauge, open time) of an optimiser vector.
 
         The vector holds the size coordinate, ``log(ramp + 0.05 s)`` for a
-        fault that can ramp, the gauge factor for a leak, and the *middle* of
+        fault that can ramp, the gauge factor for a leak, the open time of a
+        leak that may close again (else None), and the *middle* of
         the ramp relative to the start of the onset range: the data fix the
         middle of a ramp well and its length less, so this keeps the fit
         well conditioned (onset and length alone trade off along a diagonal
@@ -195,39 +217,44 @@ class _Problem:
         theta = x.pop(0)
         ramp = max(math.exp(x.pop(0)) - _RAMP0, 0.0) if self.fm.ramped else 0.0
         phi = x.pop(0) if self.gauge else 0.0
-        return theta, ramp, x[0] + self.data.onset[0] - 0.5 * ramp, phi
+        close = x.pop(0) if self.closing else None
+        return theta, ramp, x[0] + self.data.onset[0] - 0.5 * ramp, phi, close
 
-    def vector(self, theta: float, ramp: float, onset: float, phi: float) -> np.ndarray:
-        """The optimiser vector of (size coordinate, ramp, onset, gauge)."""
+    def vector(self, theta: float, ramp: float, onset: float, phi: float,
+               close: float | None = None) -> np.ndarray:
+        """The optimiser vector of (size coordinate, ramp, onset, gauge, open time)."""
         ramp = ramp if self.fm.ramped else 0.0
         v = [theta] + ([math.log(ramp + _RAMP0)] if self.fm.ramped else []) + (
             [phi] if self.gauge else [])
+        if self.closing:
+            v.append(self.duration if close is None else float(close))
         return np.array(v + [onset + 0.5 * ramp - self.data.onset[0]], float)
 
     def residuals(self, x: np.ndarray) -> np.ndarray:
         """Data residuals, then the gauge prior (leaks) and the onset-range walls."""
-        theta, ramp, onset, phi = self.split(x)
+        theta, ramp, onset, phi, close = self.split(x)
         lo, hi = self.data.onset
         extra = [phi / GAUGE_PRIOR] if self.gauge else []
         extra += [max(lo - onset, 0.0) / _ONSET_WALL, max(onset - hi, 0.0) / _ONSET_WALL]
         try:
-            r = self.weighted(self.predict(theta, ramp, max(onset, lo - 1.0), phi))
+            r = self.weighted(self.predict(theta, ramp, max(onset, lo - 1.0), phi, close))
         except RuntimeError:   # the plant cannot be integrated there: a wall for the fit
             r = np.full(self.data.ybar.size, _WALL)
         return np.concatenate([r, extra])
 
     def best_onset(self, theta: float, ramp: float, phi: float = 0.0,
-                   near: float | None = None) -> float:
+                   near: float | None = None, close: float | None = None) -> float:
         """The best onset in its whole range, or within 0.1 s of ``near``."""
         d = self.data
         lo, hi = d.onset
         if near is not None:
             lo, hi = max(lo, near - _ONSET_LOCAL), min(hi, near + _ONSET_LOCAL)
-        return gid.best_shift(lambda s: self.weighted(self.predict(theta, ramp, s, phi)),
-                              lo, hi, _ONSET_GRID if near is None else _ONSET_GRID / 4)
+        return gid.best_shift(
+            lambda s: self.weighted(self.predict(theta, ramp, s, phi, close)),
+            lo, hi, _ONSET_GRID if near is None else _ONSET_GRID / 4)
 
-    def parameters(self, theta0: float, ramp0: float, onset0: float, phi0: float = 0.0
-                   ) -> list[gid.Parameter]:
+    def parameters(self, theta0: float, ramp0: float, onset0: float, phi0: float = 0.0,
+                   close0: float | None = None) -> list[gid.Parameter]:
         fm = self.fm
         lo, hi = sorted((fm.to_internal(fm.lower), fm.to_internal(fm.upper)))
         span = hi - lo
@@ -243,6 +270,10 @@ class _Problem:
             lo_g, hi_g = math.log(1.0 - MODEL_UNCERTAINTY), math.log(1.0 + MODEL_UNCERTAINTY)
             par.append(gid.Parameter("gauge", lo_g, hi_g, min(max(phi0, lo_g), hi_g),
                                      GAUGE_PRIOR))
+        if self.closing:   # from the end of the fastest opening to past the window
+            c0 = self.duration if close0 is None else float(close0)
+            par.append(gid.Parameter("open", _RAMP0, self.duration,
+                                     min(max(c0, _RAMP0), self.duration), 0.1))
         o0, o1 = self.data.onset
         mid = onset0 + 0.5 * (ramp0 if fm.ramped else 0.0) - o0
         par.append(gid.Parameter("middle", 0.0, o1 - o0 + 0.5 * rmax + 1e-9,
@@ -393,8 +424,21 @@ def candidate_fit(cal: Calibration, fm: FaultModel, data: _Data, *, sims: int | 
         start = candidate_start(cal, fm, data)
     prob = start.problem
     th0, rp0, on0, ph0 = start.start
-    par = prob.parameters(th0, rp0, on0, ph0)
-    x0 = prob.vector(th0, rp0, on0, ph0)
+    cf = _trust_region(prob, (th0, rp0, on0, ph0, None), sims, max_nfev)
+    if fm.kind == "leak" and sims != 0:
+        closed = _closing_fit(cal, fm, data, prob, cf, sims, max_nfev)
+        if closed is not None and (gid.aic(closed.fit.chi2, closed.parameters)
+                                   < gid.aic(cf.fit.chi2, cf.parameters)):
+            cf = closed
+    return cf
+
+
+def _trust_region(prob: _Problem, x: tuple[float, float, float, float, float | None],
+                  sims: int | None, max_nfev: int) -> CandidateFit:
+    """The trust-region fit of ``prob`` from ``x`` (``sims=0``: ``x`` with its Jacobian)."""
+    fm = prob.fm
+    par = prob.parameters(*x)
+    x0 = prob.vector(*x)
     if sims == 0:
         r0 = prob.residuals(x0)
         stub = gid.FitResult(tuple(p.name for p in par), x0, r0, np.zeros((r0.size, x0.size)),
@@ -406,19 +450,128 @@ def candidate_fit(cal: Calibration, fm: FaultModel, data: _Data, *, sims: int | 
         fit = gid.fit_least_squares(prob.residuals, par, max_nfev=max_nfev, xtol=1e-6,
                                     ftol=FTOL)
         prob.budget = None
-    theta, ramp, onset, phi = prob.split(fit.x)
+    theta, ramp, onset, phi, close = prob.split(fit.x)
     if sims != 0:
-        on2 = prob.best_onset(theta, ramp, phi)
+        on2 = prob.best_onset(theta, ramp, phi, close=close)
         if abs(on2 - onset) > 1e-4:
-            moved = gid.jacobian_at(prob.residuals, fit, prob.vector(theta, ramp, on2, phi),
+            moved = gid.jacobian_at(prob.residuals, fit,
+                                    prob.vector(theta, ramp, on2, phi, close),
                                     scale=[p.scale for p in par])
             if moved.chi2 < fit.chi2:
                 fit = moved
-                theta, ramp, onset, phi = prob.split(fit.x)
-    pred = prob.predict(theta, ramp, onset, phi)
+                theta, ramp, onset, phi, close = prob.split(fit.x)
+    pred = prob.predict(theta, ramp, onset, phi, close)
+    if close is not None and close >= prob.duration - 1e-9:
+        close = None
     return CandidateFit(fm, fit, fm.from_internal(theta + prob.shift(phi)), ramp, onset, pred,
                         len(prob.cache), phi, prob.plant(phi)[0].p_atm, prob.dshift(phi),
-                        theta + prob.shift(phi))
+                        theta + prob.shift(phi), close)
+
+
+def _closing_fit(cal: Calibration, fm: FaultModel, data: _Data, prob: _Problem,
+                 cf: CandidateFit, sims: int | None, max_nfev: int) -> CandidateFit | None:
+    """The leak fitted once more as a valve that closed again inside the window.
+
+    The open time is hard to start: a misplaced closing leaves a level offset
+    for the rest of the window, so the cost has a narrow valley in it, and an
+    open leak fitted to one that closed is no guide to its size.  Two kinds
+    of trial points, then the best of them:
+
+    1. open times spaced geometrically over :data:`CLOSING_GRID` points
+       between the end of a valve's opening and the end of the window, each
+       with the size that fits best there: the drain is nearly proportional
+       to the hole's area, so the area's least-squares factor comes in closed
+       form (variable projection), once and after a secant step (three
+       simulations per point; the onset needs none);
+    2. where the open leak's residuals bend (:func:`_hinge`), the open leak
+       fitted again on the window up to the bend, where it was open
+       (:data:`CLOSING_FIT_SIMS` simulations), and open times from
+       :data:`CLOSING_BEFORE` seconds before the bend to one block after it.
+
+    If the best trial lowers chi2 by more than :data:`CLOSING_GAIN`, a
+    trust-region fit with the open time as a fifth parameter follows from it,
+    with twice the simulations of the open leak's fit (docs/identification.md
+    section 4).  None when the window leaves no room,
+    the open leak already fits to the noise (chi2 at most twice the
+    residuals' count) or nothing is gained.
+    """
+    if sims == 0 or cf.fit.chi2 <= 2.0 * data.ybar.size:
+        return None
+    theta0, ramp0, onset0, phi0, _ = cf.fit_point(prob)
+    first = min(ramp0, START_LEAK_RAMPS[0]) + CLOSING_MIN_OPEN
+    last = data.window[1] - onset0 - CLOSING_MIN_OPEN
+    if last <= first:
+        return None
+    closing = _Problem(cal, fm, data, closing=True)
+    closing.plants = prob.plants
+    lo_t, hi_t = sorted((fm.to_internal(fm.lower), fm.to_internal(fm.upper)))
+    n = data.ybar.size
+    trials: list[tuple[float, float, float, float, float, float]] = []
+
+    def trial(th: float, ramp: float, phi: float, c: float, near: float | None = None
+              ) -> None:
+        on = closing.best_onset(th, ramp, phi, near=near, close=c)
+        r = closing.residuals(closing.vector(th, ramp, on, phi, c))[:n]
+        trials.append((float(r @ r), th, ramp, on, phi, c))
+
+    # 1. the grid, from a valve's opening at the calibrated gauge (an open leak fitted to
+    # one that closed spreads its opening and moves the gauge to mimic the stop)
+    theta, ramp = theta0 + prob.shift(phi0), min(ramp0, START_LEAK_RAMPS[0])
+
+    def log_factor(th: float, c: float) -> float:
+        on = closing.best_onset(th, ramp, 0.0, close=c)
+        d = data.block_means(closing.predict(th, ramp, on, 0.0, c)) - data.mu[:, None]
+        w2 = data.weight ** 2
+        den = float(np.sum(w2 * d * d))
+        k = float(np.sum(w2 * d * (data.ybar - data.mu[:, None]))) / den if den > 0 else 1.0
+        return math.log(min(max(k, 0.04), 25.0))
+
+    for c in np.geomspace(first, last, CLOSING_GRID):
+        g0 = log_factor(theta, float(c))
+        th1 = min(max(theta + g0, lo_t), hi_t)
+        g1 = log_factor(th1, float(c))
+        if abs(g1) > 1e-3 and abs(g0 - g1) > 1e-9:   # the secant step
+            th1 = min(max(th1 - g1 * (th1 - theta) / (g1 - g0), lo_t), hi_t)
+        trial(th1, ramp, 0.0, float(c))
+    # 2. the bend of the open leak's residuals
+    bend = _hinge(data, cf.prediction)
+    if bend is not None and onset0 + first < bend < data.window[1] - BLOCK:
+        early = _Problem(cal, fm, data.until(bend))
+        early.plants = prob.plants
+        x = early.split(_trust_region(early, (theta0, ramp0, onset0, phi0, None),
+                                      CLOSING_FIT_SIMS, max_nfev).fit.x)
+        for c in np.linspace(bend - CLOSING_BEFORE, bend + BLOCK, CLOSING_GRID) - x[2]:
+            if c > x[1]:
+                trial(x[0], x[1], x[3], float(c), near=x[2])
+    chi2, th, ramp, on, phi, close = min(trials)
+    if not chi2 < cf.fit.chi2 - CLOSING_GAIN:
+        return None
+    # the valley is narrow and curved: the fit needs more steps than the open leak's
+    return _trust_region(closing, (th, ramp, on, phi, close),
+                         None if sims is None else 2 * sims, max_nfev)
+
+
+def _hinge(data: _Data, prediction: np.ndarray) -> float | None:
+    """Where the residuals of a fit bend: the break of a hinge fitted to each signal.
+
+    Every signal's weighted block residuals against ``prediction`` are fitted
+    by ``a + b max(t - t_b, 0)`` (least squares, ``t_b`` on the block grid,
+    one ``t_b`` for all signals); returns the best ``t_b`` [s], or None for a
+    window too short.  A leak fitted as open that in fact closed leaves such a
+    bend where the pressures stop falling.
+    """
+    r = (data.ybar - data.block_means(prediction)) * data.weight
+    t = data.t[data.starts]
+    if t.size < 6:
+        return None
+    best = (math.inf, None)
+    for j in range(2, t.size - 2):
+        a = np.column_stack([np.ones_like(t), np.maximum(t - t[j], 0.0)])
+        coef, *_ = np.linalg.lstsq(a, r.T, rcond=None)
+        sse = float(np.sum((r.T - a @ coef) ** 2))
+        if sse < best[0]:
+            best = (sse, float(t[j]))
+    return best[1]
 
 
 def start_cost(cal: Calibration, fm: FaultModel, data: _Data) -> float:

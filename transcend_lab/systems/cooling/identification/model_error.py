@@ -87,9 +87,10 @@ def _model_error(cf: CandidateFit, cal: Calibration, data: _Data,
     pad = cf.fit.residuals.size - data.ybar.size      # prior residuals do not move
     deltas = []
     for p, st, x in ensemble:
-        prob = _Problem(cal, cf.model, data, params=p, state=st, opening=x)
+        prob = _Problem(cal, cf.model, data, params=p, state=st, opening=x,
+                        closing=cf.close is not None)
         try:
-            pred = prob.predict(theta, ramp, onset, phi)
+            pred = prob.predict(theta, ramp, onset, phi, cf.close)
         except (ValueError, RuntimeError):
             continue
         d = ((data.block_means(cf.prediction) - data.block_means(pred)) * data.weight).ravel()

@@ -7,6 +7,7 @@ steady state with the fault applied as the testbed applies it
 
 from __future__ import annotations
 
+import math
 from dataclasses import replace
 
 import numpy as np
@@ -34,8 +35,35 @@ def _odeint(y0: np.ndarray, t: np.ndarray, p: PlantParams, ramp: tuple | None) -
     return y
 
 
+def _phases(params: PlantParams, field_name: str, v0: float, value: float, ramp: float,
+            close: float | None, t_end: float
+            ) -> list[tuple[float, float, PlantParams, tuple | None]]:
+    """(start, end, parameters, ramp spec) of each stretch with one law of change.
+
+    The field ramps from ``v0`` to ``value`` over ``ramp`` seconds (a step at 0
+    when ``ramp`` is 0), stays, and, if ``close`` is given, starts back to
+    ``v0`` at ``close`` (not before the opening ended) over the same ``ramp``.
+    """
+    new = replace(params, **{field_name: value})
+    out: list[tuple[float, float, PlantParams, tuple | None]] = []
+    if ramp > 1e-6:
+        out.append((0.0, ramp, params, (field_name, v0, value, 0.0, ramp)))
+    t = ramp if ramp > 1e-6 else 0.0
+    c = None if close is None else max(float(close), t)
+    if c is None or c >= t_end - 1e-9:
+        out.append((t, math.inf, new, None))
+        return out
+    out.append((t, c, new, None))
+    if ramp > 1e-6:
+        out.append((c, c + ramp, new, (field_name, value, v0, c, c + ramp)))
+        c += ramp
+    out.append((c, math.inf, replace(params, **{field_name: v0}), None))
+    return [ph for ph in out if ph[1] > ph[0] + 1e-9]
+
+
 def plant_response(params: PlantParams, state: np.ndarray, field_name: str, value: float,
-                   ramp: float, duration: float, h: float, opening: float | None = None
+                   ramp: float, duration: float, h: float, opening: float | None = None,
+                   close: float | None = None
                    ) -> tuple[np.ndarray, dict[str, np.ndarray]]:
     """Noise-free sensor readings after one plant field starts to change at time 0.
 
@@ -45,10 +73,11 @@ def plant_response(params: PlantParams, state: np.ndarray, field_name: str, valu
     :func:`~transcend_lab.systems.cooling.testbed.plant.simulate_plant` applies
     it -- a linear ramp of ``ramp`` seconds (a ramped stuck thermostat starts
     from its ``opening`` at the operating point), an inertance as a step that
-    conserves momentum -- but with ``scipy.integrate.odeint`` (the same LSODA
-    without ``solve_ivp``'s per-step Python overhead, about 4 times faster;
-    the fit needs dozens of runs).  ``tests/test_identification.py`` checks
-    both paths give the same readings.  The sensor lags are then applied
+    conserves momentum, a valve that closes again over the same ramp -- but
+    with ``scipy.integrate.odeint`` (the same LSODA without ``solve_ivp``'s
+    per-step Python overhead, about 4 times faster; the fit needs dozens of
+    runs).  ``tests/test_identification.py`` checks both paths give the same
+    readings.  The sensor lags are then applied
     (:func:`~transcend_lab.systems.cooling.testbed.sensors.first_order_lag`).
 
     Parameters
@@ -63,6 +92,9 @@ def plant_response(params: PlantParams, state: np.ndarray, field_name: str, valu
         Length of the run and its output grid [s].
     opening : float, optional
         Thermostat opening at ``state`` (for a ramped ``x_stuck``).
+    close : float, optional
+        Time [s] at which the field starts back to its value in ``params``
+        (a leak valve closed again); None: it stays.
 
     Returns
     -------
@@ -79,50 +111,52 @@ def plant_response(params: PlantParams, state: np.ndarray, field_name: str, valu
     ...                       1.0, 0.02)
     >>> round(float(y['P2'][0] - y['P2'][-1]), 1)      # kPa lost in the first second
     44.2
+    >>> t, y = plant_response(p, steady_state(p).state, 'a_leak', leak_area(8.0), 0.1,
+    ...                       1.0, 0.02, close=0.5)
+    >>> round(float(y['P2'][0] - y['P2'][-1]), 1)      # closed after half a second
+    26.6
     """
     n = int(round(duration / h)) + 1
     t = np.arange(n) * h
-    y0 = np.array(state, dtype=float)
-    new = replace(params, **{field_name: value})
-    segments: list[tuple[np.ndarray, PlantParams, tuple | None]] = []
-    if ramp > 1e-6:
-        v0 = getattr(params, field_name)
-        if field_name == "x_stuck" and v0 != v0:
-            v0 = float(opening) if opening is not None else float(
-                steady_state(params).outputs["x"])
-        spec = (field_name, v0, value, 0.0, ramp)
-        # grid points strictly inside the ramp, then the ramp's end (LSODA refuses output
-        # times closer than its rounding to the start, so near-coincident ends merge)
-        m = t < ramp - 1e-9
-        if ramp >= t[-1] - 1e-9:
-            segments.append((_odeint(y0, t, params, spec), params, spec))
-        else:
-            Y1 = _odeint(y0, np.append(t[m], ramp), params, spec)
-            segments.append((Y1[:-1], params, spec))
-            t2 = t[~m]
-            lead = bool(t2[0] > ramp + 1e-9)
-            if lead:
-                t2 = np.insert(t2, 0, ramp)
-            Y2 = _odeint(Y1[-1], t2, new, None)
-            segments.append((Y2[1:] if lead else Y2, new, None))
-    else:
-        if field_name in _STATE_INDEX:
-            j = _STATE_INDEX[field_name]
-            y0[j] = y0[j] * getattr(params, field_name) / value
-        segments.append((_odeint(y0, t, new, None), new, None))
+    y = np.array(state, dtype=float)
+    v0 = getattr(params, field_name)
+    if field_name == "x_stuck" and v0 != v0 and ramp > 1e-6:
+        v0 = float(opening) if opening is not None else float(
+            steady_state(params).outputs["x"])
+    if ramp <= 1e-6 and field_name in _STATE_INDEX:
+        j = _STATE_INDEX[field_name]
+        y[j] = y[j] * getattr(params, field_name) / value
+    segments: list[tuple[np.ndarray, np.ndarray, PlantParams, tuple | None]] = []
+    for t0, t1, p, spec in _phases(params, field_name, v0, value, ramp, close, t[-1]):
+        # output points of the stretch, then its end (LSODA refuses output times closer
+        # than its rounding to the start, so near-coincident ends merge)
+        m = (t >= t0 - 1e-9) & (t < t1 - 1e-9)
+        pts = t[m]
+        lead = not (pts.size and pts[0] <= t0 + 1e-9)
+        grid = np.insert(pts, 0, t0) if lead else pts.copy()
+        last = t1 > t[-1] + 1e-9          # the run ends inside this stretch
+        if not last:
+            grid = np.append(grid, t1)
+        Y = _odeint(y, grid, p, spec)
+        y = Y[-1]
+        Y = Y[1:] if lead else Y
+        Y = Y[:pts.size]
+        segments.append((pts, Y, p, spec))
+        if last:
+            break
     out: dict[str, list[np.ndarray]] = {s: [] for s in SIGNALS}
-    start = 0
-    for Y, p, spec in segments:
+    for tt, Y, p, spec in segments:
+        if not tt.size:
+            continue
         o = _outputs(Y.T, p)
         if spec is not None and spec[0] == "k_uh":   # P1 sees the ramping upper hose
-            tt = t[start:start + len(Y)]
-            kuh = spec[1] + (spec[2] - spec[1]) * np.clip(tt / spec[4], 0.0, 1.0)
+            frac = np.clip((tt - spec[3]) / (spec[4] - spec[3]), 0.0, 1.0)
+            kuh = spec[1] + (spec[2] - spec[1]) * frac
             Q = Y[:, 0]
             dk = (kuh - p.k_uh) * Q * np.abs(Q) / 1e3
             o["P1"] = o["P1"] + dk
         for s in SIGNALS:
             out[s].append(np.asarray(o[s], float))
-        start += len(Y)
     readings = {}
     for spec_ in SENSORS:
         u = np.concatenate(out[spec_.name])
@@ -131,12 +165,12 @@ def plant_response(params: PlantParams, state: np.ndarray, field_name: str, valu
 
 
 def _response(params: PlantParams, state: np.ndarray, fm: FaultModel, size: float,
-              ramp: float, duration: float, h: float, opening: float | None
-              ) -> tuple[np.ndarray, np.ndarray]:
+              ramp: float, duration: float, h: float, opening: float | None,
+              close: float | None = None) -> tuple[np.ndarray, np.ndarray]:
     """Lagged sensor deviations from the steady state after the fault starts at time 0.
 
     Returns the relative times (grid ``h``) and an array (signals, times).
     """
     t, r = plant_response(params, state, fm.field, fm.field_value(size, params),
-                          ramp if fm.ramped else 0.0, duration, h, opening)
+                          ramp if fm.ramped else 0.0, duration, h, opening, close)
     return t, np.array([r[s] - r[s][0] for s in SIGNALS])

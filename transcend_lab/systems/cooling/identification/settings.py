@@ -11,7 +11,9 @@ from ..constants import SENSORS
 
 __all__ = ["SIGNALS", "WINDOW", "MIN_POST_ALARM", "DRAWS", "MODEL_UNCERTAINTY",
            "CALIBRATED", "START_ITER",
-           "START_RAMPS", "START_LEAK_RAMPS", "START_GAUGES", "FIT_SIMS", "RELATIVE_REJECT",
+           "START_RAMPS", "START_LEAK_RAMPS", "CLOSING_MIN_OPEN", "CLOSING_FIT_SIMS",
+           "CLOSING_GRID", "CLOSING_BEFORE", "CLOSING_GAIN", "START_GAUGES", "FIT_SIMS",
+           "RELATIVE_REJECT",
            "FTOL", "BLOCK"]
 
 
@@ -40,6 +42,16 @@ START_RAMPS: tuple[float, ...] = (0.1, 2.0, 8.0)
 START_LEAK_RAMPS: tuple[float, ...] = (0.1, 0.5)
 #: Gauge factors (log of the atmospheric pressure's factor) a leak's start also tries.
 START_GAUGES: tuple[float, ...] = (-0.1, 0.1)
+#: A leak may close again inside the window (a valve shut after the experiment's drain,
+#: the paper's large leak): the shortest opening [s]; the simulations of the open leak's
+#: fit up to the bend of its residuals; the open times scanned there, from this many
+#: seconds before the bend to one block after it; and the fall of chi2 the scan must
+#: show before the open time is fitted.
+CLOSING_MIN_OPEN: float = 0.1
+CLOSING_FIT_SIMS: int = 15
+CLOSING_GRID: int = 11
+CLOSING_BEFORE: float = 0.4
+CLOSING_GAIN: float = 10.0
 #: Plant simulations of the trust-region fit of a candidate after its start.
 FIT_SIMS: int = 30
 #: A candidate whose starting point leaves more than this many times the squared

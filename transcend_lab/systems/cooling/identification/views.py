@@ -71,10 +71,11 @@ def fitted_prediction(recording: Recording, entry: dict[str, Any], *,
     if entry.get("score") is None:
         raise ValueError(f"entry: {entry.get('fault')} was not fitted ({entry.get('reason')})")
     cal, fm, data = _rebuild(recording, entry, params, sigma)
-    prob = _Problem(cal, fm, data)
+    close = entry.get("open_for")
+    prob = _Problem(cal, fm, data, closing=close is not None)
     phi = _gauge_phi(entry, cal)
     pred = prob.predict(fm.to_internal(entry["size_estimate"]) - prob.shift(phi),
-                        float(entry["ramp"]), float(entry["onset"]), phi)
+                        float(entry["ramp"]), float(entry["onset"]), phi, close)
     out = {"time": data.t}
     for i, s in enumerate(SIGNALS):
         out[s] = data.y[i]
@@ -109,11 +110,13 @@ def cost_profile(recording: Recording, result: Any, entry: dict[str, Any],
         chi2 (data residuals only) at each size.
     """
     cal, fm, data = _rebuild(recording, entry, params, sigma, result, trace)
-    prob = _Problem(cal, fm, data)
+    close = entry.get("open_for")
+    prob = _Problem(cal, fm, data, closing=close is not None)
     phi = _gauge_phi(entry, cal)
     x0 = prob.vector(fm.to_internal(entry["size_estimate"]) - prob.shift(phi),
-                     float(entry["ramp"]), float(entry["onset"]), phi)
-    par = prob.parameters(float(x0[0]), float(entry["ramp"]), float(entry["onset"]), phi)
+                     float(entry["ramp"]), float(entry["onset"]), phi, close)
+    par = prob.parameters(float(x0[0]), float(entry["ramp"]), float(entry["onset"]), phi,
+                          close)
     others = [p for p in par[1:]]
     out = []
     n = data.ybar.size

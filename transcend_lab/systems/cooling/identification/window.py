@@ -49,6 +49,15 @@ class _Data:
     def blocks(self) -> int:
         return int(self.starts.size)
 
+    def until(self, end: float) -> _Data:
+        """The window cut before the first block that starts at or after ``end`` [s]."""
+        nb = max(int(np.searchsorted(self.t[self.starts], end - 1e-9)), 1)
+        n = int(self.starts[nb]) if nb < self.starts.size else self.t.size
+        return _Data(self.t[:n], self.y[:, :n], self.keep[:, :n], self.mu, self.sigma,
+                     self.onset, (self.window[0], float(self.t[n - 1])), self.h,
+                     self.starts[:nb], self.count[:, :nb], self.ybar[:, :nb],
+                     self.weight[:, :nb])
+
 
 def _step_time(result: Any, trace: Any) -> float:
     st = getattr(trace, "step_time", None) if trace is not None else None
