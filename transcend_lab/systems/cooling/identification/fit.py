@@ -9,7 +9,7 @@ allowed sizes and ramps, then runs the trust-region fit
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 from scipy.optimize import minimize_scalar
@@ -43,7 +43,7 @@ from .settings import (
 from .window import _Data
 
 __all__ = ["CandidateFit", "CandidateStart", "candidate_fit", "candidate_start", "start_cost",
-           "GAUGE_PRIOR"]
+           "with_closing", "GAUGE_PRIOR"]
 
 
 @dataclass(frozen=True)
@@ -79,6 +79,7 @@ class CandidateFit:
     dshift: float = 0.0          # d(size coordinate) / d(gauge) at the estimate
     theta: float = math.nan      # the size coordinate of ``size``
     close: float | None = None   # a leak closed again this long after its onset [s]
+    problem: _Problem | None = field(default=None, repr=False, compare=False)
 
     @property
     def parameters(self) -> int:
@@ -401,7 +402,8 @@ def start_under(cal: Calibration, fm: FaultModel, data: _Data, start: CandidateS
 
 
 def candidate_fit(cal: Calibration, fm: FaultModel, data: _Data, *, sims: int | None = 30,
-                  max_nfev: int = 60, start: CandidateStart | None = None) -> CandidateFit:
+                  max_nfev: int = 60, start: CandidateStart | None = None,
+                  closing: bool = True) -> CandidateFit:
     """Least squares of one candidate: a starting search, then a trust-region fit.
 
     Parameters
@@ -416,6 +418,10 @@ def candidate_fit(cal: Calibration, fm: FaultModel, data: _Data, *, sims: int | 
     start : CandidateStart, optional
         The starting search already done (:func:`candidate_start`, same
         ``cal``, ``fm`` and ``data``); without it, it is done here.
+    closing : bool
+        For a leak, also try it as closing again inside the window
+        (:func:`with_closing`); :func:`identify` does that after every open
+        fit, for the leaks not hopeless next to the best of them.
 
     After the fit the onset is searched once more, since the water-hammer
     oscillation gives the cost one basin per period.
@@ -425,11 +431,25 @@ def candidate_fit(cal: Calibration, fm: FaultModel, data: _Data, *, sims: int | 
     prob = start.problem
     th0, rp0, on0, ph0 = start.start
     cf = _trust_region(prob, (th0, rp0, on0, ph0, None), sims, max_nfev)
-    if fm.kind == "leak" and sims != 0:
-        closed = _closing_fit(cal, fm, data, prob, cf, sims, max_nfev)
-        if closed is not None and (gid.aic(closed.fit.chi2, closed.parameters)
-                                   < gid.aic(cf.fit.chi2, cf.parameters)):
-            cf = closed
+    if closing and sims != 0:
+        cf = with_closing(cal, data, cf, sims=sims, max_nfev=max_nfev)
+    return cf
+
+
+def with_closing(cal: Calibration, data: _Data, cf: CandidateFit, *, sims: int | None = 30,
+                 max_nfev: int = 60) -> CandidateFit:
+    """``cf``, or the same leak fitted as closing again, whichever has the lower AIC.
+
+    The closing (:func:`_closing_fit`) adds the open time as a parameter, so
+    it must lower chi2 by more than 2 to be kept.  Faults other than leaks,
+    and fits without their problem, come back unchanged.
+    """
+    if cf.model.kind != "leak" or cf.problem is None:
+        return cf
+    closed = _closing_fit(cal, cf.model, data, cf.problem, cf, sims, max_nfev)
+    if closed is not None and (gid.aic(closed.fit.chi2, closed.parameters)
+                               < gid.aic(cf.fit.chi2, cf.parameters)):
+        return closed
     return cf
 
 
@@ -465,7 +485,7 @@ def _trust_region(prob: _Problem, x: tuple[float, float, float, float, float | N
         close = None
     return CandidateFit(fm, fit, fm.from_internal(theta + prob.shift(phi)), ramp, onset, pred,
                         len(prob.cache), phi, prob.plant(phi)[0].p_atm, prob.dshift(phi),
-                        theta + prob.shift(phi), close)
+                        theta + prob.shift(phi), close, prob)
 
 
 def _closing_fit(cal: Calibration, fm: FaultModel, data: _Data, prob: _Problem,

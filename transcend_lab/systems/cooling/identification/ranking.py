@@ -21,7 +21,14 @@ from ....diagnosis import identification as gid
 from ..constants import PlantParams
 from .calibration import Calibration, at_cap, calibrate
 from .fault_models import FaultModel, fault_model
-from .fit import CandidateFit, CandidateStart, candidate_fit, candidate_start, start_under
+from .fit import (
+    CandidateFit,
+    CandidateStart,
+    candidate_fit,
+    candidate_start,
+    start_under,
+    with_closing,
+)
 from .model_error import _ensemble, _model_error
 from .settings import (
     DRAWS,
@@ -225,6 +232,7 @@ def identify(recording: Recording, result: Any, *, trace: Any = None,
     if models:
         best = min(st.cost for st in starts)
         n = data.ybar.size
+        fitted: list[CandidateFit] = []
         for fm, st in zip(models, starts, strict=True):
             c0 = st.cost
             if c0 > RELATIVE_REJECT * max(best, n):
@@ -240,11 +248,18 @@ def identify(recording: Recording, result: Any, *, trace: Any = None,
                     f"candidate's start (limit {RELATIVE_REJECT:g})"))
                 entries.append(e)
                 continue
-            cf = candidate_fit(cal, fm, data, sims=FIT_SIMS, start=st)
+            fitted.append(candidate_fit(cal, fm, data, sims=FIT_SIMS, start=st, closing=False))
+        # a leak may have closed again inside the window: tried for the leaks not hopeless
+        # next to the best open fit (the same limit as for the starts)
+        limit = RELATIVE_REJECT * max(min((cf.fit.chi2 for cf in fitted), default=0.0), n)
+        for i, cf in enumerate(fitted):
+            if cf.model.kind == "leak" and cf.fit.chi2 <= limit:
+                fitted[i] = with_closing(cal, data, cf, sims=FIT_SIMS)
+        for cf in fitted:
             me = _model_error(cf, cal, data, ensemble)
             entries.append(_entry(cf, cal, data, me, level))
             if not entries[-1]["rejected"]:
-                accepted[fm.fault] = cf.fit.residuals[:data.ybar.size]
+                accepted[cf.model.fault] = cf.fit.residuals[:data.ybar.size]
     ranked = gid.rank(entries)
     best = next((e["score"] for e in ranked if e["score"] is not None), None)
     for e in ranked:
