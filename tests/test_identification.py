@@ -358,6 +358,8 @@ def test_the_large_leak_sampled_at_10_hz_gives_the_same_diameter():
     top = ci.identify(run.recording, run.result, trace=run.trace)[0]
     assert top["fault"] == "Rleak-" and not top["rejected"] and top["window"][1] > 12.5
     assert abs(top["diameter_mm"] / 8.0 - 1.0) < 0.03 and abs(top["open_for"] - 2.0) < 0.05
+    df = ci.fitted_prediction(run.recording, top)       # the views redraw the closing fit
+    assert float(np.nanmean(np.abs(df["P2_residual"]))) < 2.0
 
 
 def test_shipped_large_leak_text_ranks_rleak_first():
