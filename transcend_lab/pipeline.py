@@ -72,9 +72,7 @@ from .model.loader import ModelFile, load_model
 from .model.tcg import TemporalCausalGraph
 from .monitor import OUTLIER_CLIP, MonitorConfig, SymbolTrace, signal_to_symbol
 from .systems import model_path
-from .systems.cooling.identification import SIGNALS as _COOLING_SIGNALS
-from .systems.cooling.identification import CalibrationError
-from .systems.cooling.identification import identify as _cooling_identify
+from .systems.cooling.constants import SENSORS as _COOLING_SENSORS
 from .systems.cooling.model import JUMP_RESOLUTION, MEDIAN_REACH, cooling_model
 
 # --- fault identification (docs/identification.md) ---------------------------------------
@@ -96,9 +94,17 @@ def identify_candidates(recording: Recording, result: DiagnosisResult,
     >>> identify_candidates(run.recording, run.result, run.trace)
     []
     """
-    if model is not None and set(model.measurements) != set(_COOLING_SIGNALS):
+    if not _has_plant_model(model):
         return []
-    return _cooling_identify(recording, result, trace=trace)
+    # imported here: the plant model and scipy.stats cost a diagnosis without one 0.5 s
+    from .systems.cooling.identification import identify
+
+    return identify(recording, result, trace=trace)
+
+
+def _has_plant_model(model: TemporalCausalGraph | None) -> bool:
+    """Whether identification has a quantitative model: the cooling system's sensors."""
+    return model is None or set(model.measurements) == {s.name for s in _COOLING_SENSORS}
 # -------------------------------------------------------------------------------------------
 
 __all__ = ["diagnose", "diagnose_recording", "PipelineRun", "load_recording", "format_text",
@@ -404,7 +410,9 @@ def diagnose_recording(recording: Recording | str | os.PathLike[str] | pd.DataFr
                        development_time=a.development_time,
                        suspend_settled=a.suspend_settled)
     result = engine.diagnose(trace)
-    if identify and result.candidates:
+    if identify and result.candidates and _has_plant_model(tcg):
+        from .systems.cooling.identification import CalibrationError
+
         try:
             ident = identify_candidates(rec, result, trace, tcg)
         except CalibrationError as exc:  # the diagnosis stands; only the fit is impossible

@@ -52,7 +52,7 @@ import math
 import numbers
 
 import numpy as np
-from scipy import linalg, signal
+from scipy import linalg
 
 from ..core.checks import as_int, as_signal
 
@@ -222,6 +222,8 @@ def frequency_response(h: np.ndarray, n: int = 512) -> tuple[np.ndarray, np.ndar
     >>> np.round(np.abs(H), 3)
     array([0.   , 0.022, 0.009, 0.004])
     """
+    from scipy import signal   # here: importing scipy.signal costs a diagnosis 0.3 s
+
     taps = _taps(h)
     n = as_int(n, "n", 1)
     omega, H = signal.freqz(taps, worN=n)
