@@ -370,14 +370,15 @@ def jacobian_at(fun: Residuals, fit: FitResult, x: np.ndarray, rel_step: float =
                      fit.message, fit.active, fit.lower, fit.upper)
 
 
-def best_shift(fun: Callable[[float], np.ndarray], lower: float, upper: float, step: float
-               ) -> float:
+def best_shift(fun: Callable[[float], np.ndarray], lower: float, upper: float, step: float,
+               grid_cost: Callable[[np.ndarray], np.ndarray] | None = None) -> float:
     """The shift ``s`` in ``[lower, upper]`` minimising ``sum(fun(s)**2)``.
 
     For a response that is cheap to move in time (an onset): a grid of
     ``step`` finds the best basin (oscillating responses have one local minimum
     per period), then a bounded Brent search refines within one grid cell on
-    each side.
+    each side.  ``grid_cost``, if given, returns ``sum(fun(s)**2)`` for a whole
+    array of shifts at once (the grid's cost without a Python loop).
 
     Examples
     --------
@@ -392,7 +393,10 @@ def best_shift(fun: Callable[[float], np.ndarray], lower: float, upper: float, s
         return float(lower)
     grid = np.arange(lower, upper + 0.5 * step, step)
     grid = np.clip(grid, lower, upper)
-    cost = [float(np.sum(fun(float(s)) ** 2)) for s in grid]
+    if grid_cost is None:
+        cost = [float(np.sum(fun(float(s)) ** 2)) for s in grid]
+    else:
+        cost = [float(c) for c in grid_cost(grid)]
     i = int(np.argmin(cost))
     a, b = float(grid[max(i - 1, 0)]), float(grid[min(i + 1, grid.size - 1)])
     if b <= a:

@@ -222,7 +222,7 @@ def frequency_response(h: np.ndarray, n: int = 512) -> tuple[np.ndarray, np.ndar
     >>> np.round(np.abs(H), 3)
     array([0.   , 0.022, 0.009, 0.004])
     """
-    from scipy import signal   # here: importing scipy.signal costs a diagnosis 0.3 s
+    from scipy import signal  # here: importing scipy.signal costs a diagnosis 0.3 s
 
     taps = _taps(h)
     n = as_int(n, "n", 1)

@@ -252,7 +252,22 @@ class _Problem:
             lo, hi = max(lo, near - _ONSET_LOCAL), min(hi, near + _ONSET_LOCAL)
         return gid.best_shift(
             lambda s: self.weighted(self.predict(theta, ramp, s, phi, close)),
-            lo, hi, _ONSET_GRID if near is None else _ONSET_GRID / 4)
+            lo, hi, _ONSET_GRID if near is None else _ONSET_GRID / 4,
+            grid_cost=lambda g: self.onset_costs(theta, ramp, g, phi, close))
+
+    def onset_costs(self, theta: float, ramp: float, onsets: np.ndarray, phi: float = 0.0,
+                    close: float | None = None) -> np.ndarray:
+        """Sum of squared data residuals at each of ``onsets``: :meth:`predict` for all at once."""
+        tau, dev = self.response(theta, ramp, phi, close)
+        d = self.data
+        rel = d.t[None, :] - np.asarray(onsets, float)[:, None]
+        out = np.zeros(rel.shape[0])
+        for i in range(len(SIGNALS)):
+            pred = d.mu[i] + np.interp(rel, tau, dev[i], left=0.0)
+            s = np.add.reduceat(np.where(d.keep[i], pred, 0.0), d.starts, axis=1)
+            r = (d.ybar[i] - s / np.maximum(d.count[i], 1)) * d.weight[i]
+            out += np.sum(r * r, axis=1)
+        return out
 
     def parameters(self, theta0: float, ramp0: float, onset0: float, phi0: float = 0.0,
                    close0: float | None = None) -> list[gid.Parameter]:
