@@ -101,6 +101,7 @@ def test_jitter_beyond_tolerance_is_an_error():
     assert g.held == 0 and g.step == pytest.approx(1.015) and g.moved == 0   # the median
 
 
+@pytest.mark.filterwarnings("ignore:.*no sidecar")
 def test_a_drifting_clock_gets_its_least_squares_step(tmp_path):
     """A 1 Hz logger whose clock runs 4e-4 fast, with +-30 ms jitter and dropped samples:
     the median step (about 1.0) would be a whole sample off after 2500 samples."""
@@ -124,6 +125,7 @@ def test_a_drifting_clock_gets_its_least_squares_step(tmp_path):
         regularize(t[keep], sample_time=1.0)
 
 
+@pytest.mark.filterwarnings("ignore:.*no sidecar")
 def test_a_whole_second_clock_may_stamp_two_samples_alike(tmp_path):
     """A logger slightly faster than its clock's resolution writes one stamp twice and then
     skips one: the second sample goes to the free grid point (and only then)."""
