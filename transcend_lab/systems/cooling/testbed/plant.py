@@ -146,6 +146,8 @@ def rhs(t: float, y: np.ndarray, p: PlantParams, ramp: tuple | None = None) -> l
     -------
     list of 9 floats
     """
+    # Python floats: arithmetic on numpy scalars costs LSODA's thousands of calls twice
+    y = y.tolist() if isinstance(y, np.ndarray) else y
     # the parameters a ramp may move, at their value at time t
     v = {f: getattr(p, f) for f in _RAMPABLE}
     if ramp is not None:
