@@ -84,15 +84,20 @@ def test_dashboard_slider_draws_a_new_figure(browser, voila) -> None:
     try:
         from playwright.sync_api import TimeoutError as PWTimeout
 
-        for attempt in (1, 2):  # Voila runs the notebook before it answers; a lost kernel
-            try:                # message (see reports.run_notebook) stalls it: reload once
+        # Voila runs the notebook before it answers; a lost kernel message (see
+        # reports.run_notebook) stalls it, seen twice in a row on a loaded machine: up to
+        # three loads, each in a new page (a new kernel)
+        for attempt in (1, 2, 3):
+            try:
                 page.goto(voila.base + "/", wait_until="domcontentloaded", timeout=90_000)
                 page.wait_for_selector(".widget-output img", timeout=90_000)
                 break
             except PWTimeout:
-                if attempt == 2:
-                    raise AssertionError("the dashboard did not show its figure twice in 180 s:"
-                                         "\n" + voila.log_tail()) from None
+                if attempt == 3:
+                    raise AssertionError("the dashboard did not show its figure in three "
+                                         "loads of 90 s:\n" + voila.log_tail()) from None
+                page.close()
+                page = ctx.new_page()
         body = page.evaluate("() => document.body.innerText")
         assert lab.TRACEBACK not in body and lab.WIDGET_ERROR not in body, body[-2000:]
         src0, sum0 = _figure_src(page), _summary(page)
