@@ -3,9 +3,10 @@
 :func:`identify` calibrates (for a plant that may sit at its pressure cap, the
 candidates' starts choose the cap model), fits every candidate that the plant
 can take (those hopeless next to the best start are rejected without a fit),
-adds the model-error part of the intervals, scores them by AIC, rejects those
-whose residuals noise and model error cannot explain and ranks the rest
-(docs/identification.md sections 3, 5 and 6).
+tries the leaks among them as closing again inside the window, adds the
+model-error part of the intervals, scores them by AIC, rejects those whose
+residuals noise and model error cannot explain and ranks the rest
+(docs/identification.md sections 3 to 6).
 """
 
 from __future__ import annotations
