@@ -434,3 +434,20 @@ def test_a_plant_at_its_own_cap_is_fitted_with_the_cap_relieving():
     cal = ci.calibrate(rec)
     assert ci.at_cap(cal, PlantParams().P_cap, 0.2).at_cap
     assert ci.at_cap(cal, 1.5 * PlantParams().P_cap, 0.2) is None
+
+
+def test_a_thermostat_stuck_closed_on_a_mismatched_plant_is_ranked_first():
+    """Plant draw 0 of the evaluation's +-20 % set, its thermostat jammed on its bleed hole.
+    The model's equivalent opening is about 0.6 of the model's bleed hole (the plant's pump,
+    block and valve are not the model's); with ``Rthermo+`` ending at 0.8 of the hole the fit
+    stopped at that end, was rejected, and a weaker pump (``Hpump-``) came first. The range
+    now ends where a plant within the tolerance can put the hole in the model's terms."""
+    from transcend_lab.lab.evaluation.grid import PRE_FAULT, RunSpec
+    from transcend_lab.lab.evaluation.run import run_one
+
+    spec = RunSpec(0, "thermostat_stuck_closed", 1.0, 1.0, 0, 0, 0.2, pre_fault=PRE_FAULT)
+    row = run_one(spec, identify=True)
+    assert row["kept"] and row["top_fault"] == "Rthermo+"
+    assert row["size_lo"] <= row["size"] <= row["size_hi"]
+    fm = ci.fault_model("Rthermo+")
+    assert fm.lower == pytest.approx(0.8 ** 2 / 1.2 * PlantParams().x_min) and fm.floor == 0.0

@@ -20,7 +20,7 @@ from .settings import _M2_PER_MM2, MODEL_UNCERTAINTY
 
 __all__ = ["leak_resistance", "orifice_diameter_mm", "FaultModel", "fault_model",
            "FACTOR_RANGE", "MAX_DIAMETER_MM", "MIN_DIAMETER_MM", "MAX_SPEED_RATIO",
-           "MIN_SPEED_RATIO"]
+           "MIN_SPEED_RATIO", "MIN_STUCK_OPENING"]
 
 
 def leak_resistance(area: float, rho: float) -> float:
@@ -142,6 +142,13 @@ MAX_SPEED_RATIO: dict[str, float] = {"s_pump": 2.0, "s_fan": 3.0}
 MIN_SPEED_RATIO: dict[str, float] = {"s_pump": 0.05, "s_fan": 0.0}
 #: The physical lower ends of the speed ratios: stopped.
 SPEED_FLOOR: float = 0.0
+#: Lower end of a stuck-closed thermostat's opening (``Rthermo+``), as a fraction of the
+#: model's bleed-hole opening ``x_min``: the smallest model opening that passes the flow
+#: through the bleed hole of a plant within the model's tolerance ``m``.  That flow is
+#: about ``x sqrt(H0 / k_th_open)``, so it is ``(1 - m)`` for the hole times
+#: ``sqrt((1 - m) / (1 + m))`` for each of the pump head and the valve coefficient:
+#: ``(1 - m)^2 / (1 + m)`` (docs/identification.md section 1).
+MIN_STUCK_OPENING: float = (1.0 - MODEL_UNCERTAINTY) ** 2 / (1.0 + MODEL_UNCERTAINTY)
 
 
 def fault_model(fault: Fault | str, opening: float | None = None) -> FaultModel:
@@ -199,13 +206,15 @@ def fault_model(fault: Fault | str, opening: float | None = None) -> FaultModel:
         p = PlantParams()
         x0 = steady_state(p).outputs["x"] if opening is None else float(opening)
         # a stuck-closed valve (Rthermo+) is more closed than at the operating point, down
-        # to its bleed hole, whose opening the model knows only within its tolerance
-        lo, hi = (p.x_min * (1.0 - MODEL_UNCERTAINTY), x0) if up else (x0, 1.0)
+        # to the model's equivalent of the bleed hole of any plant within the tolerance;
+        # an interval that reaches that end reaches a sealed valve (floor 0)
+        lo, hi = (p.x_min * MIN_STUCK_OPENING, x0) if up else (x0, 1.0)
         if (x0 - p.x_min if up else hi - lo) < 1e-3:
             state = "closed to its bleed hole" if up else "fully open"
             raise ValueError(f"{name}: the thermostat is already {state} at the operating "
                              f"point (x = {x0:.3f}), so it cannot move further that way")
-        return FaultModel(name, f.param, fld, kind, _LEVEL_UNITS[fld], x0, lo, hi, True)
+        return FaultModel(name, f.param, fld, kind, _LEVEL_UNITS[fld], x0, lo, hi, True,
+                          0.0 if up else None)
     # speed ratios: Hpump- / Grad- slow down (Grad is the heat-transfer parameter)
     lo, hi = (1.0, MAX_SPEED_RATIO[fld]) if up else (MIN_SPEED_RATIO[fld], 1.0)
     floor = None if up or lo <= SPEED_FLOOR else SPEED_FLOOR

@@ -18,7 +18,7 @@ from ....diagnosis import identification as gid
 from ..constants import PlantParams
 from ..testbed.plant import outputs as _outputs
 from .calibration import Calibration, _steady_near
-from .fault_models import FaultModel
+from .fault_models import MIN_STUCK_OPENING, FaultModel
 from .response import _response
 from .settings import (
     _ONSET_GRID,
@@ -306,6 +306,10 @@ def _start_sizes(fm: FaultModel) -> list[float]:
     lo, hi = fm.lower, fm.upper
     far, near = (lo, hi) if fm.nominal >= hi - 1e-12 else (hi, lo)
     if fm.field == "x_stuck":   # geometric towards the far end
+        if far < near:   # stuck closed: towards the bleed hole, then the range's end
+            hole = max(far, (1.0 - MODEL_UNCERTAINTY) * far / MIN_STUCK_OPENING)
+            scan = [near * (hole / near) ** q for q in (0.15, 0.35, 0.6, 1.0)]
+            return scan + [far] if hole > far else scan
         return [near * (far / near) ** q for q in (0.15, 0.35, 0.6, 1.0)]
     return [near + (far - near) * q for q in (0.15, 0.35, 0.6, 1.0)]
 
