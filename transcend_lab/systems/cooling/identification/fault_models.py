@@ -77,8 +77,9 @@ class FaultModel:
         The physical end of the range when the fit stops short of it: a pump
         below ``lower`` (5 % speed) barely moves the coolant, so sizes from
         ``floor`` (0, stopped) to ``lower`` explain the data alike and an
-        interval that reaches ``lower`` reaches ``floor``.  None: ``lower`` is
-        the physical end.
+        interval that reaches ``lower`` reaches ``floor``; likewise a thermostat
+        stuck below its range's end (0: sealed).  None: ``lower`` is the
+        physical end.
     """
 
     fault: str
