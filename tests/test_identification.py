@@ -349,12 +349,18 @@ def test_a_leak_that_closes_inside_the_window_is_fitted_with_its_closing(open_fo
 
 
 def test_the_large_leak_sampled_at_10_hz_gives_the_same_diameter():
-    # every fifth sample of the shipped recording: the monitor's steps then end the window
-    # three seconds later, after the valve closed at 12 s
+    # every fifth sample of the shipped recording.  The default monitor keeps the paper's
+    # durations in seconds, so refinement ends at 12 s as at 50 Hz, before the valve closes
     rec = tl.read_csv(Path(__file__).parents[1] / "data" / "large_leak.csv")
     df = rec.frame.iloc[::5].reset_index(drop=True)
     tenth = tl.Recording.from_frame(df, nominal_window=[0.0, 8.0])
     run = diagnose_recording(tenth, identify=False)
+    top = ci.identify(run.recording, run.result, trace=run.trace)[0]
+    assert top["fault"] == "Rleak-" and not top["rejected"] and top["window"][1] < 12.1
+    assert abs(top["diameter_mm"] / 8.0 - 1.0) < 0.03
+    # the 50 Hz sample counts (a 25 s GLR window at 10 Hz) end the window three seconds
+    # later, after the valve closed at 12 s: the leak is fitted with its closing
+    run = diagnose_recording(tenth, config=tl.MonitorConfig(), identify=False)
     top = ci.identify(run.recording, run.result, trace=run.trace)[0]
     assert top["fault"] == "Rleak-" and not top["rejected"] and top["window"][1] > 12.5
     assert abs(top["diameter_mm"] / 8.0 - 1.0) < 0.03 and abs(top["open_for"] - 2.0) < 0.05

@@ -78,7 +78,7 @@ def _rows(trace: SymbolTrace, signal: str) -> pd.DataFrame:
     (dict(noise_estimator="mad"), "noise_estimator"),
     (dict(noise_lags=-1), "noise_lags"),
     (dict(noise_margin=-1.0), "noise_margin"),
-    (dict(median_length=9), "arl_inflation"),  # no measured inflation for length 9
+    (dict(arl_inflation=0.0), "arl_inflation"),
 ])
 def test_config_validation_names_the_field(kwargs, field):
     with pytest.raises(ValueError, match=field):

@@ -15,7 +15,14 @@ import pandas as pd
 import pytest
 
 import transcend_lab as tl
-from transcend_lab.monitor import MonitorConfig, monitor_signal, signal_to_symbol
+from transcend_lab.lab.studies.signals import median_arl_inflation
+from transcend_lab.monitor import (
+    ARL_INFLATION,
+    MonitorConfig,
+    arl_inflation,
+    monitor_signal,
+    signal_to_symbol,
+)
 from transcend_lab.monitor.residual import detect_changes, predict_nominal
 from transcend_lab.pipeline import diagnose_recording
 
@@ -24,8 +31,8 @@ from transcend_lab.pipeline import diagnose_recording
 @pytest.mark.parametrize("scenario", ["large_leak", "small_leak", "nominal", "fan_failure"])
 def test_paper_seconds_give_the_same_symbols_at_50_hz(scenario):
     rec = tl.testbed.simulate(scenario, seed=3)
-    a = diagnose_recording(rec)
-    b = diagnose_recording(rec, config=MonitorConfig.paper_seconds())
+    a = diagnose_recording(rec, config=MonitorConfig())      # the paper's sample counts
+    b = diagnose_recording(rec)                              # the default: its seconds
     pd.testing.assert_frame_equal(a.trace.frame, b.trace.frame)
     assert a.trace.detected_at == b.trace.detected_at and a.trace.threshold == b.trace.threshold
     assert [str(c) for c in a.result.candidates] == [str(c) for c in b.result.candidates]
@@ -168,7 +175,38 @@ def test_continuing_mode_finds_every_change_and_settles():
     assert len(trace.alarms["P"]) >= 3 and trace.detected_at == trace.alarms["P"][0]
 
 
-def test_a_duration_that_converts_to_an_unmeasured_median_is_named():
-    with pytest.raises(ValueError, match="median_s=0.3 at a sample time of 0.02 s: arl_inflation"):
-        MonitorConfig(median_s=0.3).at(0.02)
-    assert MonitorConfig(median_s=0.3, arl_inflation=12.0).at(0.02).median_length == 15
+def test_a_median_of_any_length_gets_an_inflation():
+    # 0.3 s at 50 Hz is a 15-sample median: measured value 30.4
+    c = MonitorConfig(median_s=0.3).at(0.02)
+    assert c.median_length == 15
+    want = tl.glr_threshold(c.false_alarm_interval / 0.02 / 30.4, 250)
+    assert c.glr_h(0.02) == pytest.approx(want)
+    assert MonitorConfig(median_s=0.3, arl_inflation=12.0).glr_h(0.02) == pytest.approx(
+        tl.glr_threshold(c.false_alarm_interval / 0.02 / 12.0, 250))
+    # between two measured lengths the interpolation, beyond the last one its value
+    assert arl_inflation(17) == pytest.approx(30.4 + (48.5 - 30.4) / 3)
+    assert arl_inflation(101) == ARL_INFLATION[max(ARL_INFLATION)]
+    with pytest.raises(ValueError, match="median_length"):
+        arl_inflation(4)
+
+
+def test_the_measured_inflation_of_a_long_median_is_reproduced():
+    # 6e6 samples, about 30 alarms: within 1.6 standard errors of the table's value
+    r = median_arl_inflation(11, samples=6_000_000, seed=5)
+    assert abs(r["inflation"] / ARL_INFLATION[11] - 1.0) < 0.3, r
+
+
+def test_the_default_monitor_keeps_the_papers_durations_at_10_hz():
+    """At 10 Hz the paper's 50 Hz sample counts stretch the derivative filter to 2.5 s: on a
+    thermostat that jams shut it reaches back over the pressure's rise and reads P2's slope
+    as '+', which refutes the true fault.  The default (the durations in seconds) keeps it."""
+    rec = tl.testbed.simulate("thermostat_stuck_closed", seed=0, sample_time=0.1)
+    counts = tl.diagnose(rec, config=MonitorConfig(), identify=False)
+    assert "Rthermo+" not in [str(c) for c in counts.candidates]
+    res = tl.diagnose(rec, identify=False)
+    assert "Rthermo+" in [str(c) for c in res.candidates]
+    # 100 Hz: an 11-sample median, designed with its measured inflation; no false alarm
+    nominal = tl.testbed.simulate("nominal", seed=0, sample_time=0.01, duration=120.0)
+    assert tl.diagnose(nominal).detected_at is None
+
+

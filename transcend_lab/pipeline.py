@@ -191,7 +191,7 @@ def monitor_config_for(recording: Recording, model: TemporalCausalGraph,
     >>> cfg.signals, cfg.jump_signals
     (('T1', 'T2', 'P1', 'P2'), ('P1', 'P2'))
     """
-    cfg = config if config is not None else MonitorConfig()
+    cfg = config if config is not None else MonitorConfig.paper_seconds()
     if not isinstance(cfg, MonitorConfig):
         raise TypeError(f"config: expected a MonitorConfig, got {type(cfg).__name__}")
     meas = list(model.measurements)
@@ -349,9 +349,10 @@ def diagnose_recording(recording: Recording | str | os.PathLike[str] | pd.DataFr
         ``'three_tank'``) or a ``.toml`` path into one; a model file also says how
         to read the recording (:func:`read_for_model`) and how to monitor it.
     config : MonitorConfig, optional
-        Monitor settings (default: the paper's values, see
-        :class:`~transcend_lab.monitor.MonitorConfig`; for a model file its
-        ``[monitor]`` table, :func:`model_monitor_config`).
+        Monitor settings (default: the paper's durations in seconds at the
+        recording's sample rate, :meth:`~transcend_lab.monitor.MonitorConfig.paper_seconds`,
+        at 50 Hz exactly ``MonitorConfig()``; for a model file its ``[monitor]``
+        table, :func:`model_monitor_config`).
     order : int, default 2
         Highest derivative order of the signatures; the paper's Fig. 5(c)
         "include[s] up to the second order derivatives" (Sec. IV).
@@ -437,7 +438,8 @@ def diagnose(recording: Recording | str | os.PathLike[str] | pd.DataFrame,
     model : TemporalCausalGraph, optional
         Default: the cooling model :func:`~transcend_lab.systems.cooling.model.cooling_model`.
     config : MonitorConfig, optional
-        Monitor settings.
+        Monitor settings; default the paper's durations in seconds
+        (:meth:`~transcend_lab.monitor.MonitorConfig.paper_seconds`).
     identify : bool, default True
         Fault identification of the final candidates after refinement
         (``result.identification``, best first; docs/identification.md).
@@ -529,9 +531,15 @@ def read_for_model(recording: Recording | str | os.PathLike[str] | pd.DataFrame,
 
 
 def model_monitor_config(spec: ModelFile) -> MonitorConfig:
-    """``MonitorConfig(**spec.monitor)``, naming the model file on a bad field."""
+    """The ``[monitor]`` table over the paper's durations in seconds; errors name the file.
+
+    ``MonitorConfig.paper_seconds(**spec.monitor)``: a field the table leaves out
+    keeps the paper's value, a duration the paper gives keeps its length in
+    seconds at the recording's rate, and a sample count in the table replaces
+    that duration.
+    """
     try:
-        return MonitorConfig(**dict(spec.monitor))
+        return MonitorConfig.paper_seconds(**dict(spec.monitor))
     except TypeError as err:
         raise ValueError(f"{spec.path or spec.name}: [monitor]: {err}") from None
     except ValueError as err:

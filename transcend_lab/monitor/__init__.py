@@ -73,12 +73,12 @@ lengths later (Sec. IV).
 
 from __future__ import annotations
 
-from .config import ARL_INFLATION, OUTLIER_CLIP, MonitorConfig, samples_per_step
+from .config import ARL_INFLATION, OUTLIER_CLIP, MonitorConfig, arl_inflation, samples_per_step
 from .nominal import nominal_statistics
 from .signal import SignalMonitorResult, monitor_signal
 from .trace import COLUMNS, SymbolTrace
 from .transform import signal_to_symbol
 
 __all__ = ["MonitorConfig", "SignalMonitorResult", "SymbolTrace", "monitor_signal",
-           "signal_to_symbol", "nominal_statistics", "ARL_INFLATION", "COLUMNS",
+           "signal_to_symbol", "nominal_statistics", "ARL_INFLATION", "arl_inflation", "COLUMNS",
            "samples_per_step", "OUTLIER_CLIP"]

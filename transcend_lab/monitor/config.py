@@ -21,7 +21,8 @@ from ..core.checks import is_int as _is_int
 from ..core.checks import is_real as _is_real
 from ..signals.arl import glr_threshold
 
-__all__ = ["MonitorConfig", "ARL_INFLATION", "samples_per_step", "BASELINES", "OUTLIER_CLIP"]
+__all__ = ["MonitorConfig", "ARL_INFLATION", "arl_inflation", "samples_per_step", "BASELINES",
+           "OUTLIER_CLIP"]
 
 #: Predictors of the nominal value the residual is taken against (docs/signals.md
 #: section 12): ``'constant'`` the nominal-window mean (the paper), ``'tracking'`` a
@@ -41,7 +42,37 @@ def is_real_positive(v: object) -> bool:
 #: overshoot the threshold less often; the threshold is designed for
 #: ``arl0 / inflation`` to give ``arl0``.  Extrapolated to the default
 #: h = 13.8 the ratio may be 10-20 % larger (false alarms a little rarer).
-ARL_INFLATION: Mapping[int, float] = MappingProxyType({1: 1.0, 3: 3.8, 5: 6.6, 7: 9.8})
+#: Lengths 9 to 25 (what the paper's 0.1 s median becomes at 90 to 250 Hz) at
+#: h = 9.4, 1.2-2.0e8 samples, 320-760 alarms per point, standard error 4-6 %
+#: (:func:`transcend_lab.lab.studies.signals.median_arl_inflation`, seeds 0 and 1
+#: pooled).  Other lengths: :func:`arl_inflation`.
+ARL_INFLATION: Mapping[int, float] = MappingProxyType(
+    {1: 1.0, 3: 3.8, 5: 6.6, 7: 9.8, 9: 15.8, 11: 18.2, 13: 24.3, 15: 30.4, 21: 48.5,
+     25: 63.0})
+
+
+def arl_inflation(median_length: int) -> float:
+    """The median filter's ARL inflation for any odd length (:data:`ARL_INFLATION`).
+
+    A measured length gives its value; a length between two measured ones the
+    linear interpolation; a length beyond the longest measured one that
+    length's value.  The factor grows with the length, so the last is a lower
+    bound there: the threshold comes out a little higher than designed and
+    false alarms rarer, never more frequent.
+
+    >>> arl_inflation(5), arl_inflation(17) > arl_inflation(15), arl_inflation(101)
+    (6.6, True, 63.0)
+    """
+    if not _is_int(median_length) or median_length < 1 or median_length % 2 == 0:
+        raise ValueError(f"median_length: expected an odd int >= 1, got {median_length!r}")
+    m = int(median_length)
+    if m in ARL_INFLATION:
+        return float(ARL_INFLATION[m])
+    known = sorted(ARL_INFLATION)
+    if m > known[-1]:
+        return float(ARL_INFLATION[known[-1]])
+    return float(np.interp(m, known, [ARL_INFLATION[k] for k in known]))
+
 
 #: The robust assumptions' ``glr_clip`` [noise sigmas]: two samples at the clip add
 #: 2 * 4**2 / 2 = 16 to the statistic, below the default h = 19.9, three add 24: the
@@ -103,7 +134,7 @@ class MonitorConfig:
     arl_inflation : float or None, default None
         Factor by which the smoothed (median-filtered) residual lengthens the
         mean time between false alarms relative to white noise; None takes
-        :data:`ARL_INFLATION` for ``median_length``.
+        :func:`arl_inflation` of ``median_length`` (:data:`ARL_INFLATION`).
     slope_length : int or mapping, default 25
         Length of the minimum-variance derivative filter in samples
         (Barford et al.; delay (N - 1)/2 samples).  Per-signal mapping allowed.
@@ -333,10 +364,6 @@ class MonitorConfig:
         int_at_least("glr_window", 1, allow_none=True)
         if self.arl_inflation is not None:
             pos_real("arl_inflation")
-        elif m not in ARL_INFLATION and self.threshold is None:
-            raise ValueError(
-                f"arl_inflation: no measured value for median_length={m} (known: "
-                f"{sorted(ARL_INFLATION)}); give arl_inflation or threshold")
         object.__setattr__(self, "slope_length", _check_per_signal(
             "slope_length", self.slope_length, lambda v: _is_int(v) and v >= 2, "an int >= 2"))
         object.__setattr__(self, "slope_threshold", _check_per_signal(
@@ -523,13 +550,26 @@ class MonitorConfig:
 
         Median 0.1 s, GLR window 5 s, derivative filter 0.5 s, 0.24 s of
         consecutive values, '?' segment 1 s before the onset to 6 s after the
-        alarm; ``overrides`` are further fields.
+        alarm; ``overrides`` are further fields.  A sample count among them
+        (``median_length``, ``glr_window``, ``slope_length``,
+        ``zero_slope_count``, ``jump_pre``, ``jump_post``) replaces its
+        duration, since a seconds field would win over it.  This is the default
+        of :func:`~transcend_lab.monitor.signal_to_symbol` and
+        :func:`~transcend_lab.pipeline.diagnose`; at 50 Hz it is exactly
+        ``MonitorConfig()``.
 
         >>> MonitorConfig.paper_seconds().glr_window_s
         5.0
+        >>> MonitorConfig.paper_seconds(median_length=3).at(0.1).median_length
+        3
+        >>> MonitorConfig.paper_seconds().at(0.02) == MonitorConfig()
+        True
         """
         base: dict[str, Any] = dict(median_s=0.1, glr_window_s=5.0, slope_s=0.5,
                                     zero_slope_s=0.24, jump_pre_s=1.0, jump_post_s=6.0)
+        for count, seconds in SECONDS_FIELDS.items():
+            if count in overrides:
+                base.pop(seconds)
         base.update(overrides)
         return cls(**base)
 
@@ -544,9 +584,16 @@ class MonitorConfig:
         if self.glr_window_s is not None or self.median_s is not None:
             return self.at(dt).glr_h(dt)
         kappa = (self.arl_inflation if self.arl_inflation is not None
-                 else ARL_INFLATION[self.median_length])
+                 else arl_inflation(self.median_length))
         return float(glr_threshold(self.false_alarm_interval / dt / kappa, self.glr_window))
 
+
+
+#: Each sample-count field of :class:`MonitorConfig` and the duration in seconds that
+#: wins over it when given (:meth:`MonitorConfig.at`).
+SECONDS_FIELDS: Mapping[str, str] = MappingProxyType({
+    "median_length": "median_s", "glr_window": "glr_window_s", "slope_length": "slope_s",
+    "zero_slope_count": "zero_slope_s", "jump_pre": "jump_pre_s", "jump_post": "jump_post_s"})
 
 
 #: Largest relative difference between a diagnosis step and a whole number of samples

@@ -127,6 +127,8 @@ def monitor_signal(
         Half-open sample range ``[start, stop)`` of the fault-free window;
         detection starts at sample ``stop``.
     config : MonitorConfig, optional
+        Default :meth:`MonitorConfig.paper_seconds`: the paper's durations in
+        seconds, so the same at any ``dt`` (at 50 Hz exactly ``MonitorConfig()``).
     name : str
         Signal name (per-signal settings such as ``jump_signals``, error
         messages).
@@ -157,7 +159,7 @@ def monitor_signal(
     >>> row.magnitude, row.slope, bool(row.jump)
     ('+', '+', False)
     """
-    cfg = (config if config is not None else MonitorConfig())
+    cfg = config if config is not None else MonitorConfig.paper_seconds()
     x = np.asarray(x, dtype=float)
     if x.ndim != 1:
         raise ValueError(f"{name}: expected a 1-D array, got shape {x.shape}")

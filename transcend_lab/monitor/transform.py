@@ -88,6 +88,10 @@ def signal_to_symbol(recording: Any, config: MonitorConfig | None = None) -> Sym
         DataFrame with a ``time`` column (sample time inferred; nominal window
         the first 20 % with a warning).
     config : MonitorConfig, optional
+        Default :meth:`MonitorConfig.paper_seconds`: the paper's durations (GLR
+        window 5 s, derivative 0.5 s, median 0.1 s...) at the recording's own
+        sample rate; at 50 Hz exactly ``MonitorConfig()`` (docs/signals.md
+        section 11).
 
     Returns
     -------
@@ -108,7 +112,7 @@ def signal_to_symbol(recording: Any, config: MonitorConfig | None = None) -> Sym
     transcend_lab.monitor.MonitorConfig : every knob.
     transcend_lab.diagnosis.engine.Transcend.diagnose : what reads the trace.
     """
-    cfg = config if config is not None else MonitorConfig()
+    cfg = config if config is not None else MonitorConfig.paper_seconds()
     frame, dt, (w0, w1), names, meta = _read_input(recording, cfg)
     t = frame["time"].to_numpy(dtype=float)
     missing = gap_mask(t, meta.get("gaps"))

@@ -39,6 +39,7 @@ __all__ = [
     "delay_samples", "accuracy_band", "derivative_table", "design_length",
     "noisy_step", "StepExample", "glr_step_examples", "glr_run_lengths", "arl_mc",
     "detection_delays", "delay_vs_snr", "lorden_delay", "FALSE_ALARMS_PER_HOUR_50HZ",
+    "median_arl_inflation",
 ]
 
 #: Samples per hour at the paper's 0.02 s sample time: ARL0 of one false alarm per hour.
@@ -495,6 +496,81 @@ def arl_mc(thresholds: Sequence[float], window: int | None, reps: int, seed: int
         out["reps"].append(int(reps))
         out["censored"].append(censored)
     return out
+
+
+def median_arl_inflation(length: int, threshold: float = 9.4, window: int = 250,
+                         samples: int = 10**6, seed: int = 0,
+                         chunk: int = 500_000) -> dict[str, float]:
+    """Monte-Carlo ``ARL_INFLATION``: false-alarm spacing after a median, over white-noise theory.
+
+    White Gaussian noise is median-filtered (``length`` samples) and fed to the
+    GLR (``window``, ``threshold`` h) with the exact long-run sigma of the
+    filtered noise (from its autocovariances, which vanish beyond lag
+    ``length - 1``).  An alarm starts a dead time of ``window`` samples (the
+    GLR's memory, so one excursion counts once); the mean spacing of alarms
+    estimates ARL0, divided by the white-noise design
+    :func:`~transcend_lab.signals.arl.glr_arl` (docs/signals.md section 5).
+
+    Parameters
+    ----------
+    length : int
+        Odd median length (samples).
+    threshold : float, default 9.4
+        GLR threshold h.
+    window : int, default 250
+        GLR window (samples).
+    samples : int
+        Filtered samples in total, drawn in chunks of ``chunk``.
+    seed : int
+        Seed of ``numpy.random.default_rng``.
+
+    Returns
+    -------
+    dict
+        ``inflation`` (ARL0 measured / designed), ``se`` (its standard error,
+        ``inflation / sqrt(alarms)``), ``alarms``, ``arl_mc``, ``arl_theory``,
+        ``sigma`` (the long-run sigma used), ``samples``.
+
+    Examples
+    --------
+    >>> r = median_arl_inflation(1, threshold=7.7, samples=400_000)
+    >>> 0.6 < r["inflation"] < 1.6          # no filter: the white-noise theory holds
+    True
+    """
+    from ...signals.arl import glr_arl
+    from ...signals.glr import glr
+    from ...signals.median import median_filter
+
+    length = as_int(length, "length", 1)
+    if length % 2 == 0:
+        raise ValueError(f"length: expected an odd median length, got {length}")
+    threshold = as_real(threshold, "threshold", positive=True)
+    window = as_int(window, "window", 1)
+    samples = as_int(samples, "samples", 1)
+    chunk = as_int(chunk, "chunk", 10 * window)
+    rng = np.random.default_rng(seed)
+    e = median_filter(rng.normal(size=min(samples, 2_000_000)), length)
+    e = e - e.mean()
+    gam = [float(np.dot(e[: e.size - k], e[k:]) / (e.size - k)) for k in range(length)]
+    sigma = math.sqrt(gam[0] + 2.0 * sum(gam[1:]))
+    alarms, total = 0, 0
+    while total < samples:
+        n = min(chunk, samples - total)
+        x = median_filter(rng.normal(size=n), length)
+        hits = np.flatnonzero(glr(x, 0.0, sigma, threshold, window=window).statistic
+                              >= threshold)
+        last = -window - 1
+        for k in hits:
+            if k - last > window:
+                alarms += 1
+                last = int(k)
+        total += n
+    theory = float(glr_arl(threshold, window))
+    arl = total / alarms if alarms else math.inf
+    infl = arl / theory
+    return {"inflation": infl, "se": infl / math.sqrt(alarms) if alarms else math.inf,
+            "alarms": alarms, "arl_mc": arl, "arl_theory": theory, "sigma": sigma,
+            "samples": total}
 
 
 def detection_delays(snr: float, threshold: float, reps: int, detector: str = "glr",
