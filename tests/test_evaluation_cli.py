@@ -27,7 +27,8 @@ def test_quick_smoke_covers_every_scenario_and_writes_every_file(
         tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     out = tmp_path / "quick"
     status = main(["evaluate", "--quick", "--seeds", "1", "--draws", "1", "--sizes", "1",
-                   "--duration", "30", "--workers", "0", "--no-progress", "-o", str(out)])
+                   "--pre-fault", "10", "--duration", "30", "--workers", "0", "--no-progress",
+                   "-o", str(out)])
     assert status == 0
     printed = capsys.readouterr().out
     for name in SCENARIOS:
@@ -49,9 +50,24 @@ def test_quick_smoke_covers_every_scenario_and_writes_every_file(
                  "times.png", "confusion.png", "accuracy_vs_size.png",
                  "accuracy_vs_noise.png", "detection_vs_effect.png", "lost_by_rule.png"):
         assert (out / name).exists(), name
-    faulty = runs[runs["fault"].notna() & (runs["status"] == "ok")]
-    assert faulty["effect_h"].notna().all()
+    assert (runs["status"] == "ok").all(), runs.loc[runs["status"] != "ok", "error"].tolist()
+    faulty = runs[runs["fault"].notna()]
+    assert len(faulty) == len(SCENARIOS) - 1 and faulty["effect_h"].notna().all()
     assert runs.loc[runs["fault"].isna(), "effect_h"].isna().all()
+
+
+def test_first_draw_and_seed_choose_plants_and_noise_not_used_before(
+        tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    out = tmp_path / "held_out"
+    status = main(["evaluate", "--scenarios", "large_leak", "--seeds", "1", "--draws", "2",
+                   "--sizes", "1", "--noise", "1", "--pre-fault", "10", "--duration", "30",
+                   "--first-draw", "7",
+                   "--first-seed", "3", "--workers", "0", "--no-progress", "-o", str(out)])
+    assert status == 0
+    runs = read_runs(out)
+    assert sorted(runs["draw"]) == [7, 8] and set(runs["seed"]) == {3}
+    m = json.loads((out / "metrics.json").read_text())
+    assert (m["settings"]["first_draw"], m["settings"]["first_seed"]) == (7, 3)
 
 
 def _free_port() -> int:
@@ -65,6 +81,8 @@ def _free_port() -> int:
     (["--mismatch", "0.95"], "mismatch: expected a number in [0, 0.9]"),
     (["--mismatch", "-0.1"], "mismatch: expected a number in [0, 0.9]"),
     (["--seeds", "0"], "seeds: expected an int >= 1"),
+    (["--first-draw", "-1"], "first_draw: expected an int >= 0"),
+    (["--duration", "20"], "duration: expected more than the fault time 30 s"),
     (["--sizes", "0"], "sizes: expected positive numbers"),
     (["--workers", "-1"], "--workers: expected an int >= 0"),
     (["--scheduler", "localhost"], "expected an address tcp://HOST:PORT"),

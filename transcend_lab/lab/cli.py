@@ -277,6 +277,11 @@ def add_evaluate(sub: argparse._SubParsersAction) -> None:
                    help="noise seeds per cell (default 4; --quick 2)")
     p.add_argument("--draws", type=int, default=None, metavar="N",
                    help="plant-parameter draws per cell (default 10; --quick 2)")
+    p.add_argument("--first-seed", type=int, default=0, metavar="K",
+                   help="first noise seed (default 0): --first-seed 4 --seeds 4 runs seeds 4-7")
+    p.add_argument("--first-draw", type=int, default=0, metavar="K",
+                   help="first plant draw (default 0): --first-draw 5 --draws 5 runs draws "
+                   "5-9, plants not used before")
     p.add_argument("--sizes", type=float, nargs="+", default=None, metavar="F",
                    help="fault sizes as factors of each scenario's documented size "
                    "(default 0.1 0.25 0.5 1 2; --quick 0.5 1)")
@@ -324,10 +329,12 @@ def cmd_evaluate(args: argparse.Namespace) -> int:
                      seeds=base.seeds if args.seeds is None else args.seeds,
                      draws=base.draws if args.draws is None else args.draws,
                      mismatch=args.mismatch, duration=args.duration,
-                     pre_fault=base.pre_fault if args.pre_fault is None else args.pre_fault)
+                     pre_fault=base.pre_fault if args.pre_fault is None else args.pre_fault,
+                     first_seed=args.first_seed, first_draw=args.first_draw)
     res = runner.evaluate(args.scenarios, quick=args.quick, sizes=args.sizes, noise=args.noise,
                           seeds=args.seeds, draws=args.draws, mismatch=args.mismatch,
                           duration=args.duration, pre_fault=args.pre_fault,
+                          first_seed=args.first_seed, first_draw=args.first_draw,
                           workers=args.workers,
                           scheduler=args.scheduler, out=out, progress=not args.no_progress,
                           assumptions=args.assumptions, identify=args.identify)

@@ -318,7 +318,8 @@ def build_grid(scenarios: Iterable[str] | None = None, sizes: Sequence[float] = 
     ------
     ValueError
         Naming the bad argument: an unknown scenario, zero seeds or draws, a
-        non-positive size or noise level, a mismatch outside [0, 0.9].
+        non-positive size or noise level, a mismatch outside [0, 0.9], a duration
+        that ends before the fault.
     """
     names = check_scenarios(scenarios)
     size_list = _check_positive("sizes", sizes)
@@ -335,6 +336,12 @@ def build_grid(scenarios: Iterable[str] | None = None, sizes: Sequence[float] = 
         if pre_fault <= 4.0:
             raise ValueError(f"pre_fault: expected more than 4 s (a nominal window of at "
                              f"least 2 s before the fault), got {pre_fault}")
+    if duration is not None and any(SCENARIOS[n].fault is not None for n in names):
+        t_f = pre_fault if pre_fault is not None else max(
+            SCENARIOS[n].fault_time for n in names if SCENARIOS[n].fault is not None)
+        if duration <= t_f:
+            raise ValueError(f"duration: expected more than the fault time {t_f:g} s "
+                             f"(pre_fault), got {duration:g}")
     specs: list[RunSpec] = []
     for name in names:
         nominal = SCENARIOS[name].fault is None

@@ -102,6 +102,11 @@ def plot_confusion(confusion: Mapping[str, Mapping[str, float]]) -> Figure:
     """``P(candidate j | fault i)`` heat map (rows: true fault, columns: candidates)."""
     rows = list(confusion)
     cols = sorted({c for r in confusion.values() for c in r}, key=lambda c: (c == "(none)", c))
+    if not rows:  # every run failed: an empty figure that says so
+        fig, ax = plt.subplots(figsize=(4, 2))
+        ax.text(0.5, 0.5, "no successful run", ha="center", va="center")
+        ax.set_axis_off()
+        return fig
     mat = np.array([[confusion[r].get(c, 0.0) for c in cols] for r in rows])
     fig, ax = plt.subplots(figsize=(0.45 * len(cols) + 3, 0.4 * len(rows) + 2))
     im = ax.imshow(mat, vmin=0, vmax=1, cmap="viridis", aspect="auto")
