@@ -90,6 +90,9 @@ def test_grid_counts_and_order() -> None:
     ({"scenarios": ["no_such"]}, "scenarios"), ({"seeds": 0}, "seeds"),
     ({"draws": 0}, "draws"), ({"sizes": (0.0,)}, "sizes"), ({"noise": (-1.0,)}, "noise"),
     ({"mismatch": 1.0}, "mismatch"), ({"sizes": ()}, "sizes"), ({"scenarios": []}, "scenarios"),
+    # a recording that ends before its fault: every run would be an error row
+    ({"duration": 8.0}, "duration: expected more than the fault time 10 s"),
+    ({"duration": 30.0, "pre_fault": 30.0}, "duration: expected more than the fault time 30 s"),
 ])
 def test_bad_grid_arguments_name_the_field(kwargs: dict, field: str) -> None:
     with pytest.raises(ValueError, match=field):

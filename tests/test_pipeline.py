@@ -317,3 +317,39 @@ def test_a_plant_the_model_cannot_be_calibrated_to_keeps_its_diagnosis(monkeypat
     assert "Rleak-" in [str(f) for f in run.result.candidates]
     assert run.result.identification == []
     assert issubclass(CalibrationError, ValueError)
+
+
+@pytest.mark.parametrize("units, scale, offset", [
+    ({"T1": "K", "T2": "K"}, 1.0, 273.15),
+    ({"P1": "bar", "P2": "bar"}, 0.01, 0.0),
+    ({"P1": "Pa", "P2": "Pa"}, 1000.0, 0.0),
+])
+def test_a_recording_in_other_units_gets_the_same_diagnosis(tmp_path, units, scale, offset):
+    """The cooling model reads degC and kPa: kelvin, bar and Pa are converted (before, a
+    recording in bar kept its numbers, so the slope bands were 100 times too wide and the
+    identification could not calibrate)."""
+    from transcend_lab.core.recording import Recording
+
+    base = tl.read_csv(LARGE)
+    frame = base.frame.copy()
+    for c in units:
+        frame[c] = frame[c] * scale + offset
+    meta = {**base.meta, "units": {**base.units, **units}}
+    other = Recording(frame, meta)
+    a, b = pipeline.diagnose_recording(base), pipeline.diagnose_recording(other)
+    assert [str(c) for c in b.result.candidates] == [str(c) for c in a.result.candidates]
+    assert b.trace.detected_at == a.trace.detected_at
+    top_a, top_b = a.result.identification[0], b.result.identification[0]
+    assert top_b["fault"] == "Rleak-" and top_b["diameter_mm"] == pytest.approx(
+        top_a["diameter_mm"], rel=1e-4)
+    assert b.recording.meta["converted_units"] == units
+
+
+def test_a_unit_the_model_cannot_read_is_one_line_naming_the_column(tmp_path):
+    base = tl.read_csv(LARGE)
+    path = tmp_path / "volt.csv"
+    base.frame.to_csv(path, index=False)
+    meta = {**base.meta, "units": {**base.units, "P1": "V"}}
+    path.with_suffix(".json").write_text(json.dumps(meta))
+    with pytest.raises(ValueError, match=r"volt.csv: column 'P1': unit 'V' cannot be converted"):
+        pipeline.diagnose_recording(path)

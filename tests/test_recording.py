@@ -124,5 +124,19 @@ def test_from_frame_validates():
         Recording.from_frame(df)
     with pytest.raises(TypeError, match="frame"):
         Recording.from_frame({"time": [0.0]})
-    with pytest.raises(ValueError, match="units"):
-        Recording.from_frame(pd.DataFrame({"time": [0.0, 1.0], "X": [1.0, 2.0]}))
+    with pytest.warns(UserWarning, match=r"\['X'\] have no unit"):   # kept, as 'unknown'
+        assert Recording.from_frame(pd.DataFrame({"time": [0.0, 1.0], "X": [1.0, 2.0]})
+                                    ).units == {"X": "unknown"}
+
+
+def test_logger_spellings_of_units_are_read_as_the_known_unit(tmp_path):
+    meta = {**META, "units": {"T1": "°C", "T2": "deg C", "P1": "kPa", "P2": "kPa"}}
+    rec = read_csv(_write(tmp_path, [HEADER, *_rows()], meta))
+    assert rec.units == {"T1": "degC", "T2": "degC", "P1": "kPa", "P2": "kPa"}
+
+
+def test_a_column_without_a_unit_is_kept_with_a_warning(tmp_path):
+    lines = [HEADER + ",flow", *(r + ",1.5" for r in _rows())]
+    with pytest.warns(UserWarning, match=r"\['flow'\] have no unit"):
+        rec = read_csv(_write(tmp_path, lines, META))
+    assert rec.units["flow"] == "unknown" and rec.signals[-1] == "flow"

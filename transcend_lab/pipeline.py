@@ -64,7 +64,7 @@ from typing import Any
 
 import pandas as pd
 
-from .core.recording import Recording, read_csv
+from .core.recording import Recording, convert_units, read_csv
 from .diagnosis.engine import DEVELOPMENT_TIME, DiagnosisResult, Transcend
 from .diagnosis.report import format_text, to_json
 from .diagnosis.signatures import jump_measurements as model_jump_signals
@@ -401,6 +401,10 @@ def diagnose_recording(recording: Recording | str | os.PathLike[str] | pd.DataFr
     else:
         rec = load_recording(recording)
         tcg = spec
+        if isinstance(tcg, TemporalCausalGraph) and _has_plant_model(tcg):
+            # the cooling model reads degC and kPa (slope bands, identification levels)
+            rec = convert_units(rec, {s.name: s.unit for s in _COOLING_SENSORS},
+                                source=src or _source(rec))
     if not isinstance(tcg, TemporalCausalGraph):
         raise TypeError(f"model: expected a TemporalCausalGraph, got {type(tcg).__name__}")
     cfg = monitor_config_for(rec, tcg, config, source=src)

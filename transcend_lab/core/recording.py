@@ -44,12 +44,22 @@ from .jsonutil import to_jsonable
 
 __all__ = ["Recording", "read_csv", "check_samples", "default_nominal_window", "KNOWN_UNITS",
            "NOMINAL_FRACTION", "regularize", "ClockGrid", "detect_separator", "gap_mask",
-           "SEPARATORS"]
+           "SEPARATORS", "UNIT_ALIASES", "UNIT_CONVERSIONS", "convert_units"]
 
 #: Units a sidecar may name; the pipeline works in degC and kPa absolute.
 KNOWN_UNITS: frozenset[str] = frozenset({"degC", "kPa", "K", "Pa", "bar", "L/s", "m3/s", "rpm",
                                          "V", "%", "1", "L/min", "m3/h", "A", "g", "m",
                                          "mm", "unknown"})
+#: Other spellings of a known unit, as data loggers and spreadsheets write them.
+UNIT_ALIASES: dict[str, str] = {"°C": "degC", "℃": "degC", "deg C": "degC", "degree C": "degC",
+                                "Celsius": "degC", "celsius": "degC", "kelvin": "K",
+                                "kpa": "kPa", "l/min": "L/min", "l/s": "L/s", "m^3/s": "m3/s",
+                                "m³/s": "m3/s", "m^3/h": "m3/h", "m³/h": "m3/h"}
+#: ``(from, to) -> (scale, offset)``: ``value_to = scale * value_from + offset``.
+UNIT_CONVERSIONS: dict[tuple[str, str], tuple[float, float]] = {
+    ("K", "degC"): (1.0, -273.15), ("Pa", "kPa"): (1e-3, 0.0), ("bar", "kPa"): (100.0, 0.0),
+    ("L/min", "L/s"): (1.0 / 60.0, 0.0), ("m3/s", "L/s"): (1e3, 0.0),
+    ("m3/h", "L/s"): (1e3 / 3600.0, 0.0)}
 _DEFAULT_UNITS = {"T": "degC", "P": "kPa"}
 _REL_TOL = 1e-6  # allowed relative jitter of the sample time
 #: Without a declared nominal window, the first this fraction of a record is taken as nominal.
@@ -197,15 +207,20 @@ def _validate(frame: pd.DataFrame, meta: dict[str, Any], source: str,
     cols = list(out)
     t = out["time"]
     meta["sample_time"] = dt
-    units = dict(meta.get("units") or {})
+    units = {c: UNIT_ALIASES.get(u, u) if isinstance(u, str) else u
+             for c, u in dict(meta.get("units") or {}).items()}
+    unnamed = []
     for c in cols[1:]:
         if c not in units:
             guess = _DEFAULT_UNITS.get(c[:1]) if re.fullmatch(r"[TP][0-9_]*", c) else None
-            if guess is None and not sidecar:
-                guess = "unknown"
             if guess is None:
-                raise _fail(source, c, None, "no unit given in the sidecar's 'units'")
+                guess = "unknown"
+                unnamed.append(c)
             units[c] = guess
+    if unnamed and sidecar:
+        warnings.warn(f"{source}: column(s) {unnamed} have no unit in the metadata's 'units': "
+                      f"kept as 'unknown' (a diagnosis model that measures them needs it)",
+                      UserWarning, stacklevel=3)
     for c, u in units.items():
         if c not in cols:
             raise _fail(source, c, None, f"missing column (named in 'units'; columns: {cols})")
@@ -529,6 +544,59 @@ def regularize(time: np.ndarray, sample_time: float | None = None, source: str =
     gaps = [[float(k[i] * dt), float(k[i + 1] * dt)] for i in np.flatnonzero(runs > max_fill)]
     held = int(runs[(runs > 0) & (runs <= max_fill)].sum())
     return ClockGrid(k, missing, gaps, held, float(dt), int(moved.sum()))
+
+
+def convert_units(recording: Recording, wanted: dict[str, str],
+                  source: str | None = None) -> Recording:
+    """The recording with the named columns in the wanted units (:data:`UNIT_CONVERSIONS`).
+
+    A column already in its wanted unit, or not in the recording, is left as it
+    is; the sidecar's ``units`` (and a per-signal ``resolution``) follow the
+    conversion, and ``converted_units`` records ``{column: original unit}``.
+    ``source`` names the data in errors (a file name).
+
+    Raises
+    ------
+    ValueError
+        Naming the recording and the column when its unit cannot be converted
+        (``'unknown'``, or another quantity).
+
+    Examples
+    --------
+    >>> import pandas as pd
+    >>> rec = Recording.from_frame(pd.DataFrame({'time': [0.0, 1.0, 2.0],
+    ...                                          'T1': [363.15, 363.25, 363.15]}),
+    ...                            nominal_window=[0, 1], units={'T1': 'K'})
+    >>> out = convert_units(rec, {'T1': 'degC'})
+    >>> out.units['T1'], round(float(out.frame['T1'].iloc[1]), 2), out.meta['converted_units']
+    ('degC', 90.1, {'T1': 'K'})
+    """
+    units = recording.units
+    frame = recording.frame
+    meta = dict(recording.meta)
+    done: dict[str, str] = {}
+    for c, want in wanted.items():
+        have = units.get(c)
+        if have is None or have == want:
+            continue
+        conv = UNIT_CONVERSIONS.get((have, want))
+        if conv is None:
+            origin = source or meta.get("origin") or meta.get("path") or "recording"
+            raise ValueError(f"{origin}: column {c!r}: unit {have!r} cannot be converted to "
+                             f"{want!r}, the unit the diagnosis model reads")
+        if not done:
+            frame = frame.copy()
+        scale, offset = conv
+        frame[c] = scale * frame[c].to_numpy(dtype=float) + offset
+        res = meta.get("resolution")
+        if isinstance(res, dict) and isinstance(res.get(c), (int, float)):
+            meta["resolution"] = {**res, c: abs(scale) * float(res[c])}
+        done[c] = have
+    if not done:
+        return recording
+    meta["units"] = {**units, **{c: wanted[c] for c in done}}
+    meta["converted_units"] = {**(meta.get("converted_units") or {}), **done}
+    return Recording(frame, meta)
 
 
 def read_csv(path: str | Path, *, sep: str | None = None, columns: list[str] | None = None,

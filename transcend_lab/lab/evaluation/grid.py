@@ -338,7 +338,7 @@ def build_grid(scenarios: Iterable[str] | None = None, sizes: Sequence[float] = 
                              f"least 2 s before the fault), got {pre_fault}")
     if duration is not None and any(SCENARIOS[n].fault is not None for n in names):
         t_f = pre_fault if pre_fault is not None else max(
-            SCENARIOS[n].fault_time for n in names if SCENARIOS[n].fault is not None)
+            SCENARIOS[n].time for n in names if SCENARIOS[n].fault is not None)
         if duration <= t_f:
             raise ValueError(f"duration: expected more than the fault time {t_f:g} s "
                              f"(pre_fault), got {duration:g}")

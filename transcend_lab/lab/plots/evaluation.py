@@ -17,7 +17,7 @@ Examples
 >>> matplotlib.use("Agg")
 >>> from transcend_lab.lab.evaluation import evaluate
 >>> res = evaluate(['nominal', 'large_leak'], sizes=(1.0,), noise=(1.0,),
-...                seeds=1, draws=1, duration=30.0, workers=0)
+...                seeds=1, draws=1, duration=45.0, workers=0)
 >>> sorted(study_figures(res.runs, res.metrics))[:3]
 ['accuracy_vs_noise', 'accuracy_vs_size', 'confusion']
 """
