@@ -44,8 +44,8 @@ def is_real_positive(v: object) -> bool:
 #: h = 13.8 the ratio may be 10-20 % larger (false alarms a little rarer).
 #: Lengths 9 to 25 (what the paper's 0.1 s median becomes at 90 to 250 Hz) at
 #: h = 9.4, 1.2-2.0e8 samples, 320-760 alarms per point, standard error 4-6 %
-#: (:func:`transcend_lab.lab.studies.signals.median_arl_inflation`, seeds 0 and 1
-#: pooled).  Other lengths: :func:`arl_inflation`.
+#: (the procedure of :func:`transcend_lab.lab.studies.signals.median_arl_inflation`,
+#: two independent runs pooled).  Other lengths: :func:`arl_inflation`.
 ARL_INFLATION: Mapping[int, float] = MappingProxyType(
     {1: 1.0, 3: 3.8, 5: 6.6, 7: 9.8, 9: 15.8, 11: 18.2, 13: 24.3, 15: 30.4, 21: 48.5,
      25: 63.0})
