@@ -537,6 +537,7 @@ def median_arl_inflation(length: int, threshold: float = 9.4, window: int = 250,
     >>> 0.6 < r["inflation"] < 1.6          # no filter: the white-noise theory holds
     True
     """
+    from ...monitor.nominal import nominal_statistics
     from ...signals.arl import glr_arl
     from ...signals.glr import glr
     from ...signals.median import median_filter
@@ -549,10 +550,9 @@ def median_arl_inflation(length: int, threshold: float = 9.4, window: int = 250,
     samples = as_int(samples, "samples", 1)
     chunk = as_int(chunk, "chunk", 10 * window)
     rng = np.random.default_rng(seed)
-    e = median_filter(rng.normal(size=min(samples, 2_000_000)), length)
-    e = e - e.mean()
-    gam = [float(np.dot(e[: e.size - k], e[k:]) / (e.size - k)) for k in range(length)]
-    sigma = math.sqrt(gam[0] + 2.0 * sum(gam[1:]))
+    # the monitor's own long-run sigma, exact at lags = length - 1 for a median of white noise
+    _, sigma = nominal_statistics(median_filter(rng.normal(size=min(samples, 2_000_000)),
+                                                length), lags=length - 1)
     alarms, total = 0, 0
     while total < samples:
         n = min(chunk, samples - total)
