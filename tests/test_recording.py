@@ -140,3 +140,23 @@ def test_a_column_without_a_unit_is_kept_with_a_warning(tmp_path):
     with pytest.warns(UserWarning, match=r"\['flow'\] have no unit"):
         rec = read_csv(_write(tmp_path, lines, META))
     assert rec.units["flow"] == "unknown" and rec.signals[-1] == "flow"
+
+
+def test_units_in_the_header_are_read_and_the_time_converted_to_seconds(tmp_path):
+    lines = ["Time [ms],T1 [°C],T2 (degC),P1 [bar],P2 (engine)",
+             *(f"{20 * i},88.9,89.1,1.815,182.5" for i in range(11))]
+    meta = {"nominal_window": [0.0, 0.1], "fault": None}
+    with pytest.warns(UserWarning, match=r"\['P2 \(engine\)'\] have no unit"):
+        rec = read_csv(_write(tmp_path, lines, meta))
+    assert rec.signals == ["T1", "T2", "P1", "P2 (engine)"]   # '(engine)' is no unit
+    assert rec.units == {"T1": "degC", "T2": "degC", "P1": "bar", "P2 (engine)": "unknown"}
+    assert rec.sample_time == pytest.approx(0.02) and rec.time[-1] == pytest.approx(0.2)
+
+
+def test_a_header_unit_that_contradicts_the_sidecar_or_an_unknown_time_unit_is_an_error(tmp_path):
+    lines = ["time,T1,T2,P1 [bar],P2", *_rows()]
+    with pytest.raises(ValueError, match=r"rec.csv: column 'P1'.*'bar' in the header but 'kPa'"):
+        read_csv(_write(tmp_path, lines, META))
+    lines = ["time [fortnights],T1,T2,P1,P2", *_rows()]
+    with pytest.raises(ValueError, match=r"column 'time \[fortnights\]'.*unknown time unit"):
+        read_csv(_write(tmp_path, lines, META))

@@ -152,7 +152,7 @@ def load_recording(recording: Recording | str | os.PathLike[str] | pd.DataFrame)
     if isinstance(recording, pd.DataFrame):
         rec = Recording.from_frame(recording)
         warnings.warn(f"recording: a bare DataFrame has no metadata; sample time inferred as "
-                      f"{rec.sample_time!r} s, nominal window = first 20 % "
+                      f"{rec.sample_time:.6g} s, nominal window = first 20 % "
                       f"{list(rec.nominal_window)} s", UserWarning, stacklevel=3)
         return rec
     raise TypeError(f"recording: expected a Recording, a path to a CSV file or a DataFrame, "

@@ -44,7 +44,8 @@ from .jsonutil import to_jsonable
 
 __all__ = ["Recording", "read_csv", "check_samples", "default_nominal_window", "KNOWN_UNITS",
            "NOMINAL_FRACTION", "regularize", "ClockGrid", "detect_separator", "gap_mask",
-           "SEPARATORS", "UNIT_ALIASES", "UNIT_CONVERSIONS", "convert_units"]
+           "SEPARATORS", "UNIT_ALIASES", "UNIT_CONVERSIONS", "convert_units", "TIME_UNITS",
+           "split_header_unit"]
 
 #: Units a sidecar may name; the pipeline works in degC and kPa absolute.
 KNOWN_UNITS: frozenset[str] = frozenset({"degC", "kPa", "K", "Pa", "bar", "L/s", "m3/s", "rpm",
@@ -395,6 +396,59 @@ def _decode(path: Path, src: str) -> str:
                          f"0x{raw[err.start]:02x} at offset {err.start}, line {line})") from None
 
 
+#: Units of a time column named in its header (``time [ms]``), as factors to seconds.
+TIME_UNITS: dict[str, float] = {"s": 1.0, "sec": 1.0, "seconds": 1.0, "ms": 1e-3,
+                                "min": 60.0, "h": 3600.0}
+_HEADER_UNIT = re.compile(r"^(?P<name>.*?\S)\s*[\[(]\s*(?P<unit>[^\[\]()]+?)\s*[\])]$")
+
+
+def split_header_unit(cell: str, *, time: bool = False) -> tuple[str, str | None]:
+    """A header cell ``NAME [UNIT]`` or ``NAME (UNIT)`` split into name and unit.
+
+    Only a unit the recordings know (:data:`KNOWN_UNITS`, any spelling of
+    :data:`UNIT_ALIASES`; for the time column one of :data:`TIME_UNITS`) is split
+    off: ``'T1 (engine)'`` stays a column name.
+
+    >>> split_header_unit("P1 [bar]"), split_header_unit("T2 (deg C)")
+    (('P1', 'bar'), ('T2', 'degC'))
+    >>> split_header_unit("T1 (engine)"), split_header_unit("Time [ms]", time=True)
+    (('T1 (engine)', None), ('Time', 'ms'))
+    """
+    m = _HEADER_UNIT.match(cell)
+    if m is None:
+        return cell, None
+    unit = m["unit"]
+    if time:
+        return (m["name"], unit) if unit in TIME_UNITS else (cell, None)
+    unit = UNIT_ALIASES.get(unit, unit)
+    return (m["name"], unit) if unit in KNOWN_UNITS and unit != "unknown" else (cell, None)
+
+
+def _header_units(header: list[str], src: str) -> tuple[list[str], dict[str, str], float]:
+    """Names without their header units, those units, and the time column's factor to s.
+
+    The first column is the time column when its name, unit removed, is ``time`` in
+    any case (``Time [s]``, ``TIME``); ``datetime`` is left as it is."""
+    names: list[str] = []
+    units: dict[str, str] = {}
+    factor = 1.0
+    for i, cell in enumerate(header):
+        if i == 0 and cell != "datetime":
+            name, unit = split_header_unit(cell, time=True)
+            if name.lower() == "time":
+                names.append("time")
+                factor = TIME_UNITS[unit] if unit is not None else 1.0
+                continue
+            if _HEADER_UNIT.match(cell) and _HEADER_UNIT.match(cell)["name"].lower() == "time":
+                raise _fail(src, cell, None, f"unknown time unit; expected one of "
+                            f"{sorted(TIME_UNITS)}")
+        name, unit = split_header_unit(cell)
+        if unit is not None:
+            units[name] = unit
+        names.append(name)
+    return names, units, factor
+
+
 def _datetime_seconds(values: pd.Series, src: str, column: str) -> tuple[np.ndarray, str]:
     """ISO date-times -> seconds since the first one; also the first one as ISO text."""
     parsed = pd.to_datetime(values, format="ISO8601", errors="coerce")
@@ -677,6 +731,7 @@ def read_csv(path: str | Path, *, sep: str | None = None, columns: list[str] | N
     elif not isinstance(sep, str) or len(sep) != 1:
         raise ValueError(f"sep: expected one character, got {sep!r}")
     header = [h.strip() for h in next(csv.reader([first_line], delimiter=sep))]
+    header, header_units, time_factor = _header_units(header, src)
     seen: set[str] = set()
     for h in header:
         if h in seen:
@@ -703,6 +758,19 @@ def read_csv(path: str | Path, *, sep: str | None = None, columns: list[str] | N
         inferred = False
     else:
         inferred = True
+    if header_units:
+        side_units = {c: UNIT_ALIASES.get(u, u) if isinstance(u, str) else u
+                      for c, u in dict(meta.get("units") or {}).items()}
+        for c, u in header_units.items():
+            if c in side_units and side_units[c] != u:
+                raise _fail(src, c, None, f"unit {u!r} in the header but {side_units[c]!r} "
+                            f"in the sidecar's 'units'")
+        meta["units"] = {**header_units, **dict(meta.get("units") or {})}
+    if time_factor != 1.0 and len(frame):
+        t_num = pd.to_numeric(frame["time"], errors="coerce")
+        frame["time"] = [repr(float(v) * time_factor) if np.isfinite(v) else raw
+                         for v, raw in zip(t_num.to_numpy(dtype=float), frame["time"],
+                                           strict=True)]
     notes: list[str] = []
     if header and header[0] == "datetime" and "time" not in header:
         if len(frame) == 0:
@@ -738,7 +806,7 @@ def read_csv(path: str | Path, *, sep: str | None = None, columns: list[str] | N
     if inferred:
         win = (f"first {nominal_rows} rows" if nominal_rows is not None else "first 20 %")
         warnings.warn(f"{src}: no sidecar {side.name}; sample time inferred as "
-                      f"{meta['sample_time']!r} s, nominal window = {win} "
+                      f"{meta['sample_time']:.6g} s, nominal window = {win} "
                       f"{meta['nominal_window']}", UserWarning, stacklevel=2)
     for note in notes:
         warnings.warn(note, UserWarning, stacklevel=2)
