@@ -457,3 +457,70 @@ def test_a_thermostat_stuck_closed_on_a_mismatched_plant_is_ranked_first():
     assert row["size_lo"] <= row["size"] <= row["size_hi"]
     fm = ci.fault_model("Rthermo+")
     assert fm.lower == pytest.approx(0.8 ** 2 / 1.2 * PlantParams().x_min) and fm.floor == 0.0
+
+
+def test_a_stopped_pump_is_identified_as_stopped():
+    """A pump that stops (a broken belt).  Stopped at 5 % speed, the fit left 64.5 sigma RMS
+    on T1 and every candidate, the true one first, was rejected: with no flow at all the
+    coolant leaving the engine heats up far faster than with 5 %."""
+    run = _run("pump_slip", fault_size=0.0)
+    top = ci.identify(run.recording, run.result, trace=run.trace)[0]
+    assert top["fault"] == "Hpump-" and not top["rejected"]
+    assert top["size_interval"][0] == 0.0 and top["size_estimate"] < 0.02
+    assert max(top["rms_sigma"].values()) < 1.5
+
+
+def test_a_jammed_thermostat_on_its_exact_plant_is_fitted_to_the_noise():
+    """Plant draw 2 of the evaluation, thermostat jammed at 30 s, first alarm 4.3 s later.
+    Fitted with the plant's own parameters, the true size, ramp and onset leave chi2 1396 on
+    1416 residuals.  The fit used to end at 3104 (size 0.0342 for 0.0360, a 7.9 s ramp),
+    below a wrong candidate: the ramps were compared at the coarse scan's size, the size
+    search never ran for a fault that lowers its parameter, and the onset could not start
+    before the alarm's step."""
+    from transcend_lab.lab.evaluation import run as ev
+    from transcend_lab.lab.evaluation.grid import PRE_FAULT, RunSpec
+
+    spec = RunSpec(0, "thermostat_stuck_closed", 1.0, 1.0, 0, 2, 0.2, pre_fault=PRE_FAULT)
+    seen = {}
+
+    def keep(rec, **kw):
+        seen["run"] = out = diagnose_recording(rec, **kw)
+        return out
+
+    mp = pytest.MonkeyPatch()
+    mp.setattr(ev, "diagnose_recording", keep)
+    try:
+        row = ev.run_one(spec)
+    finally:
+        mp.undo()
+    run = seen["run"]
+    plant = replace(PlantParams(), **spec.plant())
+    ident = ci.identify(run.recording, run.result, trace=run.trace, params=plant,
+                        model_uncertainty=0.0, draws=0)
+    top = ident[0]
+    assert top["fault"] == "Rthermo+" and top["onset"] < 30.5
+    assert top["size_estimate"] == pytest.approx(row["size"], rel=0.01)
+    assert top["chi2"] < 1.1 * top["samples"]
+
+
+def test_the_onset_grid_costs_equal_one_interpolation_per_onset(monkeypatch):
+    """The grid search of the onset moves one interpolated series by whole samples; the
+    costs are those of interpolating every onset on its own, spikes left out included."""
+    from transcend_lab.systems.cooling.identification import fit as cfit
+    from transcend_lab.systems.cooling.identification.calibration import calibrate
+    from transcend_lab.systems.cooling.identification.window import _data, _window
+
+    run = _run("pump_slip", seed=1)
+    rec = run.recording
+    onset, win, _ = _window(rec, run.result, run.trace, 30.0)
+    cal = calibrate(rec)
+    data = _data(rec, cal, onset, win)
+    assert not data.keep.all()                      # some spikes are left out
+    prob = cfit._Problem(cal, ci.fault_model("Hpump-", cal.opening), data)
+    whole = np.arange(onset[0], onset[1] + 1e-9, 0.02)        # a sample apart
+    local = np.arange(onset[0] + 0.3, onset[0] + 0.5 + 1e-9, 0.005)   # a quarter
+    fast = [prob.onset_costs(0.6, 0.5, g) for g in (whole, local)]
+    monkeypatch.setattr(cfit, "_lags", lambda *a: None)
+    monkeypatch.setattr(cfit, "_interleave", lambda *a: 1)
+    for g, f in zip((whole, local), fast, strict=True):
+        np.testing.assert_allclose(f, prob.onset_costs(0.6, 0.5, g), rtol=1e-10)

@@ -21,8 +21,9 @@ each one quantitatively (docs/identification.md):
    linearly over a fitted ramp from a fitted onset, then the sensor lags
    (:func:`~transcend_lab.systems.cooling.testbed.sensors.first_order_lag`).
 3. **Least squares** (:func:`transcend_lab.diagnosis.identification.fit_least_squares`)
-   of the size, the ramp and the onset (within one diagnosis step of the
-   alarm) over the post-alarm window, each sensor weighted by its nominal
+   of the size, the ramp and the onset (from before the GLR's estimate of
+   the change time to one diagnosis step after the alarm) over the
+   post-alarm window, each sensor weighted by its nominal
    noise sigma, spikes left out.  The onset costs no simulation: the plant
    starts in steady state, so moving the onset only shifts the response.
 4. **Intervals**: the Jacobian's (Wald) 95 % interval with, added, the spread

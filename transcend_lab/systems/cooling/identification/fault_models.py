@@ -74,12 +74,11 @@ class FaultModel:
         momentum-conserving steps, everything else (leaks included: a valve's
         travel, a crack growing) over a fitted time that may be 0.
     floor : float or None
-        The physical end of the range when the fit stops short of it: a pump
-        below ``lower`` (5 % speed) barely moves the coolant, so sizes from
-        ``floor`` (0, stopped) to ``lower`` explain the data alike and an
-        interval that reaches ``lower`` reaches ``floor``; likewise a thermostat
-        stuck below its range's end (0: sealed).  None: ``lower`` is the
-        physical end.
+        The physical end of the range when the fit stops short of it: a
+        thermostat stuck below its range's end (0: sealed), which these sensors
+        cannot tell from the end, so an interval that reaches ``lower`` reaches
+        ``floor``.  None: ``lower`` is the physical end (a pump's speed is
+        fitted down to 0, stopped).
     """
 
     fault: str
@@ -137,10 +136,10 @@ FACTOR_RANGE: tuple[float, float] = (1e-3, 1e3)
 MAX_DIAMETER_MM: float = 30.0
 MIN_DIAMETER_MM: float = 0.1
 #: Upper ends of the speed ratios for Hpump+ and Grad+, and lower ends for Hpump- and
-#: Grad- (a stopped fan still leaves natural draught; a pump below 5 % speed barely moves
-#: the coolant and its simulation is very slow).
+#: Grad-: down to stopped (a stopped fan still leaves natural draught; a stopped pump
+#: leaves the coolant at rest, and T1 tells it from a pump at 5 % speed by tens of sigmas).
 MAX_SPEED_RATIO: dict[str, float] = {"s_pump": 2.0, "s_fan": 3.0}
-MIN_SPEED_RATIO: dict[str, float] = {"s_pump": 0.05, "s_fan": 0.0}
+MIN_SPEED_RATIO: dict[str, float] = {"s_pump": 0.0, "s_fan": 0.0}
 #: The physical lower ends of the speed ratios: stopped.
 SPEED_FLOOR: float = 0.0
 #: Lower end of a stuck-closed thermostat's opening (``Rthermo+``), as a fraction of the

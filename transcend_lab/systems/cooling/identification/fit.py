@@ -258,14 +258,39 @@ class _Problem:
     def onset_costs(self, theta: float, ramp: float, onsets: np.ndarray, phi: float = 0.0,
                     close: float | None = None) -> np.ndarray:
         """Sum of squared data residuals at each of ``onsets``: :meth:`predict` for all at once."""
-        tau, dev = self.response(theta, ramp, phi, close)
         d = self.data
-        rel = d.t[None, :] - np.asarray(onsets, float)[:, None]
-        out = np.zeros(rel.shape[0])
+        on = np.asarray(onsets, float)
+        m = _interleave(d.t, on)
+        if m > 1:   # onsets a sample time / m apart: m interleaved series, each a sample apart
+            out = np.empty(on.size)
+            for c in range(m):
+                out[c::m] = self.onset_costs(theta, ramp, on[c::m], phi, close)
+            return out
+        tau, dev = self.response(theta, ramp, phi, close)
+        lagged = _lags(d.t, on, d.starts)
+        rel = None
+        out = np.zeros(on.size)
         for i in range(len(SIGNALS)):
-            pred = d.mu[i] + np.interp(rel, tau, dev[i], left=0.0)
-            s = np.add.reduceat(np.where(d.keep[i], pred, 0.0), d.starts, axis=1)
-            r = (d.ybar[i] - s / np.maximum(d.count[i], 1)) * d.weight[i]
+            if lagged is not None:
+                # onsets one sample apart: every onset's prediction is the same series
+                # moved by whole samples, so one interpolation and its running sum give
+                # every block sum, less the few samples left out as spikes (the same
+                # numbers as below, to rounding)
+                q = np.interp(lagged[0], tau, dev[i], left=0.0)
+                c = np.concatenate([[0.0], np.cumsum(q)])
+                s = c[lagged[2]] - c[lagged[1]]
+                drop = np.flatnonzero(~d.keep[i])
+                if drop.size:
+                    k = np.arange(on.size)[:, None]
+                    blk = np.searchsorted(d.starts, drop, side="right") - 1
+                    np.add.at(s, (k, blk[None, :]), -q[drop[None, :] + (on.size - 1) - k])
+                r = (d.ybar[i] - d.mu[i] - s / np.maximum(d.count[i], 1)) * d.weight[i]
+            else:
+                if rel is None:
+                    rel = d.t[None, :] - on[:, None]
+                pred = d.mu[i] + np.interp(rel, tau, dev[i], left=0.0)
+                s = np.add.reduceat(np.where(d.keep[i], pred, 0.0), d.starts, axis=1)
+                r = (d.ybar[i] - s / np.maximum(d.count[i], 1)) * d.weight[i]
             out += np.sum(r * r, axis=1)
         return out
 
@@ -297,6 +322,45 @@ class _Problem:
         return par
 
 
+def _interleave(t: np.ndarray, onsets: np.ndarray) -> int:
+    """``m`` (2 to 8) when the onsets are evenly spaced by the sample time of ``t`` / m
+    and every one of the m interleaved series has at least two onsets, else 1."""
+    n, k = t.size, onsets.size
+    if n < 2 or k < 4:
+        return 1
+    dt = (t[-1] - t[0]) / (n - 1)
+    step = onsets[1] - onsets[0]
+    if not step > 0:
+        return 1
+    m = int(round(dt / step))
+    if not 2 <= m <= 8 or k < 2 * m or abs(m * step - dt) > 1e-9 * dt:
+        return 1
+    return m if np.abs(np.diff(onsets) - step).max() <= 1e-9 * dt else 1
+
+
+def _lags(t: np.ndarray, onsets: np.ndarray, starts: np.ndarray
+          ) -> tuple[np.ndarray, np.ndarray, np.ndarray] | None:
+    """For onsets spaced by the sample time of ``t`` (both uniform): the times since the
+    first onset of the merged series, and the running-sum indices of each onset's blocks.
+
+    ``t[j] - onsets[k]`` is then ``t[0] - onsets[0] + (j - k) dt``: a function of
+    ``j - k`` alone.  Returns None when the spacing differs (then every onset is
+    interpolated on its own).
+    """
+    n, k = t.size, onsets.size
+    if n < 2 or k < 2:
+        return None
+    dt = (t[-1] - t[0]) / (n - 1)
+    tol = 1e-9 * dt
+    if (np.abs(np.diff(onsets) - dt).max() > tol
+            or np.abs(t - (t[0] + dt * np.arange(n))).max() > tol):
+        return None
+    rel = (t[0] - onsets[0]) + dt * np.arange(-(k - 1), n)
+    shift = (k - 1) - np.arange(k)[:, None]
+    ends = np.append(starts[1:], n)
+    return rel, starts[None, :] + shift, ends[None, :] + shift
+
+
 def _start_sizes(fm: FaultModel) -> list[float]:
     """Sizes spread over the allowed range (log-spaced where the coordinate is a log)."""
     if fm.kind == "leak":
@@ -317,10 +381,17 @@ def _start_sizes(fm: FaultModel) -> list[float]:
 def _start(prob: _Problem) -> tuple[float, float, float, float]:
     """Starting size coordinate, ramp, onset and gauge of a fit.
 
-    1. a scan of sizes over the allowed range, the ramp at 0.5 s;
-    2. at the best size, the ramps of :data:`START_RAMPS` (a fast valve, a
+    1. a scan of sizes over the allowed range, the ramp at 0.5 s, and for a
+       fault that ramps a bounded 1-D search of the size at that ramp;
+    2. at that size, the ramps of :data:`START_RAMPS` (a fast valve, a
        clog building up, a fan spinning down);
-    3. a bounded 1-D search of the size at the best ramp;
+    3. a bounded 1-D search of the size at the best ramp (if it is another).
+
+    Size and ramp trade off along a narrow valley (a smaller change over a
+    longer ramp): at a scan size a few per cent off, the longest ramp fits
+    best and the fit then stays in that valley, so the size is refined before
+    the ramps are compared.  (A jammed thermostat on its exact plant: chi2 3100
+    from the scan's size, 1320 near the truth, where a wrong candidate left 1600.)
     4. for a leak, the gauge factors of :data:`START_GAUGES` at that size, and
        if one is better, the size search again there (size and gauge trade
        off: a lower atmospheric pressure needs a smaller hole);
@@ -346,19 +417,14 @@ def _start(prob: _Problem) -> tuple[float, float, float, float]:
     grid = [fm.to_internal(min(max(s, fm.lower), fm.upper)) for s in _start_sizes(fm)]
     costs = [cost(th, ramp0) for th in grid]
     i = int(np.argmin(costs))
-    th0, best = grid[i], (costs[i], ramp0)
-    if fm.ramped:
-        rmax = prob.data.window[1] - prob.data.onset[0]
-        for rp in (START_LEAK_RAMPS if leak else START_RAMPS):
-            if rp < rmax:
-                c = cost(th0, rp)
-                if c < best[0]:
-                    best = (c, rp)
-    ramp = best[1]
-    near = seen[(th0, ramp, 0.0)]
+    th0, c_best = grid[i], costs[i]
     lo_b, hi_b = sorted((fm.to_internal(fm.lower), fm.to_internal(fm.upper)))
-    a = grid[i - 1] if i > 0 else lo_b
-    b = grid[i + 1] if i + 1 < len(grid) else hi_b
+    # the neighbours of the best scan size, or the range's ends; the scan runs from the
+    # nominal size outwards, so downwards for a fault that lowers its parameter
+    edge_before, edge_after = (lo_b, hi_b) if grid[-1] >= grid[0] else (hi_b, lo_b)
+    a, b = sorted((grid[i - 1] if i > 0 else edge_before,
+                   grid[i + 1] if i + 1 < len(grid) else edge_after))
+    ramp, near = ramp0, seen[(th0, ramp0, 0.0)]
 
     def size_search(phi: float, th: float, c0: float) -> tuple[float, float]:
         res = minimize_scalar(lambda t: cost(t, ramp, near, phi), bounds=(a, b),
@@ -366,10 +432,22 @@ def _start(prob: _Problem) -> tuple[float, float, float, float]:
                               options={"xatol": 0.01 * (b - a), "maxiter": START_ITER})
         return (float(res.x), float(res.fun)) if res.fun < c0 else (th, c0)
 
-    c_best = best[0]
+    searched = False
+    if fm.ramped:
+        if not leak and b > a:   # 1. the size at the scan's ramp first (the valley)
+            th0, c_best = size_search(0.0, th0, c_best)
+            near, searched = seen.get((th0, ramp, 0.0), near), True
+        rmax = prob.data.window[1] - prob.data.onset[0]
+        for rp in (START_LEAK_RAMPS if leak else START_RAMPS):
+            if rp < rmax:
+                c = cost(th0, rp)
+                if c < c_best:
+                    c_best, ramp = c, rp
+        if ramp != ramp0:
+            near, searched = seen[(th0, ramp, 0.0)], False
     phi0 = 0.0
-    for _ in range(2):   # 5. once more if the size moved the best onset to another basin
-        if b > a:
+    for k in range(2):   # 5. once more if the size moved the best onset to another basin
+        if b > a and not (k == 0 and searched):
             th0, c_best = size_search(phi0, th0, c_best)
         if prob.gauge:
             phi1 = phi0

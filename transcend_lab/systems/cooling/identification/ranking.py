@@ -161,7 +161,10 @@ def identify(recording: Recording, result: Any, *, trace: Any = None,
         Its diagnosis (``detected_at``, ``candidates``, ``history``,
         ``suspended``).
     trace : SymbolTrace, optional
-        The symbol trace (for the step length; else taken from the history).
+        The symbol trace: the step length, and the GLR's estimate of when the
+        first alarm's shift began, which can move the onset's range before the
+        alarm (docs/identification.md section 2).  Without it the step is taken
+        from the history and the range starts one step before the alarm.
     params : PlantParams, optional
         The model's parameters before calibration (default nominal).
     window : float

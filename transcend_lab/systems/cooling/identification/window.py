@@ -1,7 +1,8 @@
 """The fitted window: the post-alarm stretch, its onset range and its block means.
 
-The fit runs from one diagnosis step before the first alarm to the first
-step in which refinement suspended a deviating signal that had not settled,
+The fit runs from the start of the onset's range (one diagnosis step before
+the first alarm, or earlier where the GLR dates the change earlier) to the
+first step in which refinement suspended a deviating signal that had not settled,
 and compares means over blocks of ``BLOCK`` = 0.1 s (docs/identification.md
 section 2).
 """
@@ -77,6 +78,23 @@ def _settled_signals(trace: Any) -> set[str]:
     return {str(m) for m in frame.loc[frame["suspension"] == "settled", "signal"]}
 
 
+def _glr_onset(trace: Any, alarm: float) -> float | None:
+    """The GLR's change-time estimate of the first alarm (None without a trace).
+
+    At its alarm the GLR also estimates when the mean shifted: the start of the
+    window its statistic maximises over (docs/signals.md section 3).  A slow
+    fault is detected seconds after it began, so that estimate, not the alarm,
+    bounds the fault's onset (:func:`_window`)."""
+    frame = getattr(trace, "frame", None)
+    if frame is None or not {"alarm_time", "onset_time"} <= set(frame.columns):
+        return None
+    rows = frame.dropna(subset=["alarm_time", "onset_time"])
+    rows = rows[rows["alarm_time"] <= alarm + 1e-9]
+    if rows.empty:
+        return None
+    return float(rows["onset_time"].min())
+
+
 def _window(recording: Recording, result: Any, trace: Any, window: float
             ) -> tuple[tuple[float, float], tuple[float, float], float]:
     """(onset bounds, fit window, step) from the alarm and the suspension steps."""
@@ -102,7 +120,13 @@ def _window(recording: Recording, result: Any, trace: Any, window: float
               if m in deviated and s in times and m not in settled]
     if starts:
         end = min(end, max(min(starts), ta + MIN_POST_ALARM))
-    onset = (max(ta - step, nominal_end), ta + step)
+    start = ta - step
+    glr = _glr_onset(trace, ta)
+    if glr is not None:
+        # a slow response's fitted step lies within its rise, not at its start: as far
+        # again before the GLR's estimate as that lies before the alarm
+        start = min(start, glr - (ta - glr))
+    onset = (max(start, nominal_end), ta + step)
     onset = (onset[0], min(onset[1], end - MIN_POST_ALARM / 2))
     if onset[1] < onset[0]:
         onset = (onset[0], onset[0])
