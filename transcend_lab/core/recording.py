@@ -439,7 +439,8 @@ def _header_units(header: list[str], src: str) -> tuple[list[str], dict[str, str
                 names.append("time")
                 factor = TIME_UNITS[unit] if unit is not None else 1.0
                 continue
-            if _HEADER_UNIT.match(cell) and _HEADER_UNIT.match(cell)["name"].lower() == "time":
+            m = _HEADER_UNIT.match(cell)
+            if m is not None and m["name"].lower() == "time":
                 raise _fail(src, cell, None, f"unknown time unit; expected one of "
                             f"{sorted(TIME_UNITS)}")
         name, unit = split_header_unit(cell)

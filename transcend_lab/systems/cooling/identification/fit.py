@@ -385,13 +385,7 @@ def _start(prob: _Problem) -> tuple[float, float, float, float]:
        fault that ramps a bounded 1-D search of the size at that ramp;
     2. at that size, the ramps of :data:`START_RAMPS` (a fast valve, a
        clog building up, a fan spinning down);
-    3. a bounded 1-D search of the size at the best ramp (if it is another).
-
-    Size and ramp trade off along a narrow valley (a smaller change over a
-    longer ramp): at a scan size a few per cent off, the longest ramp fits
-    best and the fit then stays in that valley, so the size is refined before
-    the ramps are compared.  (A jammed thermostat on its exact plant: chi2 3100
-    from the scan's size, 1320 near the truth, where a wrong candidate left 1600.)
+    3. a bounded 1-D search of the size at the best ramp (if it is another);
     4. for a leak, the gauge factors of :data:`START_GAUGES` at that size, and
        if one is better, the size search again there (size and gauge trade
        off: a lower atmospheric pressure needs a smaller hole);
@@ -402,6 +396,12 @@ def _start(prob: _Problem) -> tuple[float, float, float, float]:
 
     The onset of every trial is found by a grid search (it needs no
     simulation): over its whole range in the scan, near the scan's best after.
+
+    Size and ramp trade off along a narrow valley (a smaller change over a
+    longer ramp): at a scan size a few per cent off, the longest ramp fits
+    best and the fit then stays in that valley, so the size is refined before
+    the ramps are compared (docs/identification.md section 4: a jammed
+    thermostat on its exact plant ended at chi2 3104 instead of about 1400).
     """
     fm = prob.fm
     seen: dict[tuple[float, float, float], float] = {}
