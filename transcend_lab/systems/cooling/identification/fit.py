@@ -322,20 +322,24 @@ class _Problem:
         return par
 
 
+def _even_step(x: np.ndarray) -> float | None:
+    """The step of evenly spaced, increasing ``x`` (within 1e-9 of it), else None."""
+    if x.size < 2:
+        return None
+    step = (x[-1] - x[0]) / (x.size - 1)
+    if not step > 0 or np.abs(x - (x[0] + step * np.arange(x.size))).max() > 1e-9 * step:
+        return None
+    return float(step)
+
+
 def _interleave(t: np.ndarray, onsets: np.ndarray) -> int:
     """``m`` (2 to 8) when the onsets are evenly spaced by the sample time of ``t`` / m
     and every one of the m interleaved series has at least two onsets, else 1."""
-    n, k = t.size, onsets.size
-    if n < 2 or k < 4:
-        return 1
-    dt = (t[-1] - t[0]) / (n - 1)
-    step = onsets[1] - onsets[0]
-    if not step > 0:
+    dt, step = _even_step(t), _even_step(onsets)
+    if dt is None or step is None:
         return 1
     m = int(round(dt / step))
-    if not 2 <= m <= 8 or k < 2 * m or abs(m * step - dt) > 1e-9 * dt:
-        return 1
-    return m if np.abs(np.diff(onsets) - step).max() <= 1e-9 * dt else 1
+    return m if 2 <= m <= 8 and onsets.size >= 2 * m and abs(m * step - dt) <= 1e-9 * dt else 1
 
 
 def _lags(t: np.ndarray, onsets: np.ndarray, starts: np.ndarray
@@ -348,12 +352,8 @@ def _lags(t: np.ndarray, onsets: np.ndarray, starts: np.ndarray
     interpolated on its own).
     """
     n, k = t.size, onsets.size
-    if n < 2 or k < 2:
-        return None
-    dt = (t[-1] - t[0]) / (n - 1)
-    tol = 1e-9 * dt
-    if (np.abs(np.diff(onsets) - dt).max() > tol
-            or np.abs(t - (t[0] + dt * np.arange(n))).max() > tol):
+    dt, step = _even_step(t), _even_step(onsets)
+    if dt is None or step is None or abs(step - dt) > 1e-9 * dt:
         return None
     rel = (t[0] - onsets[0]) + dt * np.arange(-(k - 1), n)
     shift = (k - 1) - np.arange(k)[:, None]
