@@ -476,7 +476,7 @@ def test_a_jammed_thermostat_on_its_exact_plant_is_fitted_to_the_noise():
     1416 residuals.  The fit used to end at 3104 (size 0.0342 for 0.0360, a 7.9 s ramp),
     below a wrong candidate: the ramps were compared at the coarse scan's size, the size
     search never ran for a fault that lowers its parameter, and the onset could not start
-    before the alarm's step."""
+    before the alarm's step (33.3 s)."""
     from transcend_lab.lab.evaluation import run as ev
     from transcend_lab.lab.evaluation.grid import PRE_FAULT, RunSpec
 
@@ -498,7 +498,10 @@ def test_a_jammed_thermostat_on_its_exact_plant_is_fitted_to_the_noise():
     ident = ci.identify(run.recording, run.result, trace=run.trace, params=plant,
                         model_uncertainty=0.0, draws=0)
     top = ident[0]
-    assert top["fault"] == "Rthermo+" and top["onset"] < 30.5
+    # the change's middle (onset + ramp / 2; truth 30.0 s + 1.0 s / 2), which the data fix to
+    # about a second for this slow fault, and well before the old range's start (33.3 s)
+    assert top["fault"] == "Rthermo+" and top["onset"] < 32.0
+    assert top["onset"] + top["ramp"] / 2 == pytest.approx(30.5, abs=1.0)
     assert top["size_estimate"] == pytest.approx(row["size"], rel=0.01)
     assert top["chi2"] < 1.1 * top["samples"]
 
