@@ -503,7 +503,9 @@ def test_a_jammed_thermostat_on_its_exact_plant_is_fitted_to_the_noise():
     assert top["fault"] == "Rthermo+" and top["onset"] < 32.0
     assert top["onset"] + top["ramp"] / 2 == pytest.approx(30.5, abs=1.0)
     assert top["size_estimate"] == pytest.approx(row["size"], rel=0.01)
-    assert top["chi2"] < 1.1 * top["samples"]
+    # on the noise: the true size, ramp and onset leave 1396 on these 1416 block residuals
+    # (the fit before the mends ended at 3104)
+    assert top["chi2"] < 1.1 * 1416
 
 
 def test_the_onset_grid_costs_equal_one_interpolation_per_onset(monkeypatch):
