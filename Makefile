@@ -17,9 +17,12 @@ $(STAMP): pyproject.toml
 
 ## Every test: the import layers, unit tests, doctests in the package, each notebook
 ## in smoke mode, and (when /usr/bin/chromium exists) the real-browser suite tests/browser.
+## TEST_WORKERS: pytest-xdist workers (CI has 2 cores; the notebooks' kernels and the
+## browser are processes of their own, so two workers keep both busy). 0: one process.
+TEST_WORKERS ?= 2
 test: setup
 	$(BIN)/lint-imports --no-cache
-	$(BIN)/python -m pytest -q
+	$(BIN)/python -m pytest -q -n $(TEST_WORKERS) --dist loadgroup
 
 ## Run all notebooks in full and write reports/ (executed notebook, HTML, PNG, metrics.json).
 reproduce: setup

@@ -42,7 +42,8 @@ def test_serial_table_is_complete_and_sorted(serial: pd.DataFrame) -> None:
 
 def test_an_existing_two_worker_cluster_gives_the_serial_table(serial: pd.DataFrame) -> None:
     with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
-                                  host="127.0.0.1", dashboard_address=None) as cluster:
+                                  host="127.0.0.1", dashboard_address=None,
+                                  scheduler_kwargs={"dashboard_address": ":0"}) as cluster:
         assert cluster.scheduler_address.startswith("tcp://127.0.0.1:")
         table = run_specs(SPECS, scheduler=cluster.scheduler_address)
         with distributed.Client(cluster) as client:

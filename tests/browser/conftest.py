@@ -58,6 +58,12 @@ def _in_this_folder(item: pytest.Item) -> bool:
 
 def pytest_collection_modifyitems(session: pytest.Session, config: pytest.Config,
                                   items: list[pytest.Item]) -> None:
+    # Under pytest-xdist (``make test`` runs two workers) every test of this folder goes
+    # to one worker (``--dist loadgroup``): they share one JupyterLab, one browser and the
+    # notebook order below.
+    for it in items:
+        if _in_this_folder(it):
+            it.add_marker(pytest.mark.xdist_group("browser"))
     mine = [i for i, it in enumerate(items) if _in_this_folder(it)
             and hasattr(it, "callspec") and "notebook" in it.callspec.params]
     if not mine:

@@ -180,14 +180,17 @@ def warm_up() -> bool:
 def local_cluster(workers: int) -> Any:
     """A ``distributed.LocalCluster`` of ``workers`` single-threaded processes on 127.0.0.1.
 
-    No dashboard, quiet logs; use it as a context manager so it shuts down.
+    No dashboard, quiet logs; use it as a context manager so it shuts down. The
+    scheduler's HTTP server (metrics, health) takes a free port, not 8787, so a second
+    cluster on the machine (another sweep, a user's) neither clashes nor warns.
     """
     import logging
 
     from distributed import LocalCluster
 
     return LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
-                        host="127.0.0.1", dashboard_address=None, silence_logs=logging.ERROR)
+                        host="127.0.0.1", dashboard_address=None, silence_logs=logging.ERROR,
+                        scheduler_kwargs={"dashboard": False, "dashboard_address": ":0"})
 
 
 def _connect(address: str, timeout: float) -> Any:
