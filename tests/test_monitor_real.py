@@ -62,6 +62,7 @@ def test_seconds_win_over_samples_and_convert_with_the_sample_time():
     (dict(resolution="fine"), "resolution"), (dict(baseline="kalman"), "baseline"),
     (dict(baseline_time=0.0), "baseline_time"), (dict(continuing=1), "continuing"),
     (dict(settling_time=-1.0), "settling_time"), (dict(noise_batch_s=0.0), "noise_batch_s"),
+    (dict(noise_detrend=1), "noise_detrend"),
 ])
 def test_new_fields_are_checked(kwargs, field):
     with pytest.raises(ValueError, match=field):
@@ -147,6 +148,59 @@ def test_tracking_baseline_follows_slow_drift():
     res = monitor_signal(y, 1.0, (0, 400), dataclasses.replace(
         cfg, baseline="tracking", baseline_time=120.0), name="x")
     assert res.alarm is not None and 1500 <= res.alarm <= 1530
+
+
+@pytest.mark.parametrize("estimator, kw", [("autocov", dict(lags=4)),
+                                           ("batch_means", dict(batch=20)),
+                                           ("batch_means", dict(batch=100))])
+def test_noise_around_the_line_is_unbiased_on_stationary_noise(estimator, kw):
+    """The line takes one more degree of freedom than the mean; divided by
+    ``detrend_bias`` the variance around it has the same mean as around the mean
+    (1000 windows of 400 white samples; measured within 1.2 %)."""
+    from transcend_lab.monitor.nominal import detrend_bias, nominal_statistics
+    rng = np.random.default_rng(11)
+    plain, line, raw = [], [], []
+    for _ in range(1000):
+        x = rng.standard_normal(400)
+        plain.append(nominal_statistics(x, estimator=estimator, **kw)[1] ** 2)
+        line.append(nominal_statistics(x, estimator=estimator, detrend=True, **kw)[1] ** 2)
+        raw.append(line[-1] * detrend_bias(400, estimator, lags=kw.get("lags", 4),
+                                           batch=kw.get("batch")))
+    assert np.mean(line) == pytest.approx(np.mean(plain), rel=0.03)
+    # and the correction is what the Monte Carlo of the uncorrected estimate says
+    ratio = np.mean(raw) / np.mean(plain)
+    assert ratio == pytest.approx(detrend_bias(400, estimator, lags=kw.get("lags", 4),
+                                               batch=kw.get("batch")), abs=0.015)
+
+
+def test_a_drift_in_the_nominal_window_is_not_noise():
+    """A start-up drift of 3 sigma across the 400 s nominal window, then a step of 1.5
+    sigma at 800 s (20 seeds).  Around the window's mean the drift counts as noise:
+    sigma about 4.4 and the step is never found.  Around its line (``noise_detrend``)
+    sigma is near 1, the tracking observer starts at the line's end (3, not the mean
+    1.5), no alarm comes before the step and the step is found within a minute."""
+    cfg = MonitorConfig.paper_seconds(
+        median_s=1.0, glr_window_s=60.0, slope_s=10.0, false_alarm_interval=7200.0,
+        baseline="tracking", baseline_time=120.0, noise_estimator="batch_means",
+        noise_batch_s=20.0)
+    line = dataclasses.replace(cfg, noise_detrend=True)
+    t = np.arange(1200, dtype=float)
+    found, early, sigmas, starts, plain_found = 0, 0, [], [], 0
+    for seed in range(20):
+        y = (np.random.default_rng(seed).standard_normal(t.size)
+             + 3.0 * np.minimum(t, 400) / 400 + 1.5 * (t >= 800))
+        a = monitor_signal(y, 1.0, (0, 400), cfg, name="x")
+        b = monitor_signal(y, 1.0, (0, 400), line, name="x")
+        assert a.sigma > 3.0
+        plain_found += a.alarm is not None and 800 <= a.alarm <= 860
+        sigmas.append(b.sigma)
+        starts.append(b.mu0)
+        early += b.alarm is not None and b.alarm < 800
+        found += b.alarm is not None and 800 <= b.alarm <= 860
+    assert plain_found <= 2
+    assert 0.8 < np.median(sigmas) < 1.4, sigmas
+    assert np.median(starts) == pytest.approx(3.0, abs=0.3)
+    assert early <= 1 and found >= 18, (early, found)
 
 
 def test_predict_nominal_skips_missing_samples_and_is_causal():

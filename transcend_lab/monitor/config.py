@@ -249,6 +249,11 @@ class MonitorConfig:
         Batch length [s] of ``noise_estimator='batch_means'`` (None: ``max(10,
         sqrt(n))`` samples).  Set it to the GLR window on data with slow noise
         components (docs/signals.md section 12).
+    noise_detrend : bool, default False
+        Estimate the noise around the nominal window's straight line, not its
+        mean (:func:`nominal_statistics` ``detrend``, corrected for the extra
+        degree of freedom): a drift inside the window, which the tracking
+        residual follows, is not counted as noise (docs/signals.md section 12).
     median_s, glr_window_s, slope_s, zero_slope_s, jump_pre_s, jump_post_s : float or None
         The same durations in **seconds**; a seconds field that is given wins
         over its sample-count field and is converted with the recording's
@@ -320,6 +325,7 @@ class MonitorConfig:
     noise_lags: int | None = None
     noise_margin: float = 1.0
     noise_batch_s: float | None = None
+    noise_detrend: bool = False
     # -- durations in seconds (docs/signals.md section 11): when given, they win --------
     median_s: float | None = None
     glr_window_s: float | None = None
@@ -399,7 +405,7 @@ class MonitorConfig:
         int_at_least("horizon", 0, allow_none=True)
         if self.glr_clip is not None:
             pos_real("glr_clip", " (noise sigmas)")
-        for flag in ("suspend_settled", "reference_correction"):
+        for flag in ("suspend_settled", "reference_correction", "noise_detrend"):
             if not isinstance(getattr(self, flag), (bool, np.bool_)):
                 raise ValueError(f"{flag}: expected a bool, got {getattr(self, flag)!r}")
         object.__setattr__(self, "suspend", _check_per_signal(

@@ -14,12 +14,12 @@ import numpy as np
 
 from ..signals.median import long_run_variance
 
-__all__ = ["nominal_statistics", "noise_margin_factor", "batch_length"]
+__all__ = ["nominal_statistics", "noise_margin_factor", "batch_length", "detrend_bias"]
 
 
 def nominal_statistics(y: np.ndarray, name: str = "x", *, lags: int = 4,
-                       estimator: str = "autocov", batch: int | None = None
-                       ) -> tuple[float, float]:
+                       estimator: str = "autocov", batch: int | None = None,
+                       detrend: bool = False) -> tuple[float, float]:
     """Nominal value and long-run noise std of a median-filtered fault-free stretch.
 
     Parameters
@@ -42,6 +42,13 @@ def nominal_statistics(y: np.ndarray, name: str = "x", *, lags: int = 4,
         batch as long as the GLR window measures the variance at the time
         scale the GLR sums over, which is what its false-alarm rate depends on
         when the noise has slow components (docs/signals.md section 12).
+    detrend : bool, default False
+        Estimate the noise around the window's least-squares straight line
+        instead of its mean: a drift inside the window is not counted as noise
+        (a drift-following residual, ``baseline='tracking'``, does not see it
+        either).  The variance is divided by :func:`detrend_bias`, so that on
+        stationary noise the estimate stays unbiased.  The returned mean is the
+        window's mean either way.
 
     Returns
     -------
@@ -72,6 +79,13 @@ def nominal_statistics(y: np.ndarray, name: str = "x", *, lags: int = 4,
     >>> mu, s = nominal_statistics(median_filter(e))
     >>> round(s**2 / 1.25, 1)
     1.0
+
+    A drift of 20 noise sigmas across the window is noise to the mean, not to
+    the line:
+
+    >>> x = np.random.default_rng(2).normal(size=400) + np.linspace(0, 20, 400)
+    >>> [round(nominal_statistics(x, detrend=d)[1], 1) for d in (False, True)]
+    [17.2, 0.9]
     """
     y = np.asarray(y, dtype=float)
     if y.size < 20:
@@ -81,21 +95,80 @@ def nominal_statistics(y: np.ndarray, name: str = "x", *, lags: int = 4,
     if spread <= 1e-12 * max(1.0, abs(mu)):
         raise ValueError(f"{name}: zero noise in the nominal window (constant signal); "
                          f"give its sigma in MonitorConfig(sigma={{{name!r}: ...}})")
+    if estimator not in ("autocov", "batch_means"):
+        raise ValueError(f"estimator: expected 'autocov' or 'batch_means', got {estimator!r}")
+    n = y.size
+    lags = int(min(lags, n - 1))
+    used = batch_length(n, batch) if estimator == "batch_means" else None
+    d = y - mu
+    if detrend:
+        t = np.arange(n, dtype=float) - (n - 1) / 2.0
+        d = d - t * (float(t @ d) / float(t @ t))
     if estimator == "batch_means":
-        var = long_run_variance(y, batch=batch_length(y.size, batch))
-    elif estimator == "autocov":
-        d = y - mu
-        n = d.size
-        lags = int(min(lags, n - 1))
+        var = long_run_variance(d, batch=used)
+    else:
         var = float(d @ d) / n + 2.0 * sum(float(d[:n - k] @ d[k:]) / n
                                            for k in range(1, lags + 1))
-    else:
-        raise ValueError(f"estimator: expected 'autocov' or 'batch_means', got {estimator!r}")
+    if detrend:
+        var /= detrend_bias(n, estimator, lags=lags, batch=used)
     if not var > 0:
         raise ValueError(f"{name}: zero long-run noise variance in the nominal window; "
                          f"give its sigma in MonitorConfig(sigma={{{name!r}: ...}})")
     return mu, math.sqrt(var)
 
+
+
+def detrend_bias(n: int, estimator: str = "autocov", *, lags: int = 4,
+                 batch: int | None = None) -> float:
+    """Expected variance estimate around the straight line over that around the mean.
+
+    Fitting a line takes one more degree of freedom than the mean, so the
+    estimate of :func:`nominal_statistics` with ``detrend=True`` is low by this
+    factor; it divides by it.  Exact for white noise (a quadratic form ``x' A x``
+    of the residual ``(I - P) x``, P the projection on the fitted basis, has mean
+    ``sigma**2 tr((I - P) A)``); close for noise correlated over much less than
+    the window.
+
+    Parameters
+    ----------
+    n : int
+        Samples in the nominal window (at least 3).
+    estimator : {'autocov', 'batch_means'}
+        As in :func:`nominal_statistics`.
+    lags : int
+        Truncation lag of 'autocov'.
+    batch : int, optional
+        Batch length [samples] of 'batch_means' (:func:`batch_length`).
+
+    Returns
+    -------
+    float
+        The factor, below 1 (1 - 1/n for the per-sample variance).
+
+    Examples
+    --------
+    >>> round(detrend_bias(400, "autocov", lags=0), 4)     # (n - 2) / (n - 1)
+    0.9975
+    >>> round(detrend_bias(400, "batch_means", batch=20), 3)  # Monte Carlo: 0.951
+    0.952
+    """
+    n = int(n)
+    if n < 3:
+        raise ValueError(f"n: expected at least 3 samples, got {n}")
+    t = np.arange(n, dtype=float) - (n - 1) / 2.0
+    q = t / math.sqrt(float(t @ t))  # the slope's unit vector, orthogonal to the mean's
+    if estimator == "batch_means":
+        m = batch_length(n, batch)
+        k = n - m + 1  # overlapping batches; the estimator's own factor cancels
+        c = np.convolve(q, np.ones(m), mode="valid") / m  # q's batch means
+        around_mean = k / m - k / n  # tr(B B') - tr(B P1 B')
+        return float((around_mean - c @ c) / around_mean)
+    if estimator == "autocov":
+        k = int(min(lags, n - 1))
+        around_mean = (n - 1) - 2.0 * sum((n - j) / n for j in range(1, k + 1))
+        slope = float(q @ q) + 2.0 * sum(float(q[:n - j] @ q[j:]) for j in range(1, k + 1))
+        return float((around_mean - slope) / around_mean)
+    raise ValueError(f"estimator: expected 'autocov' or 'batch_means', got {estimator!r}")
 
 
 def batch_length(n: int, batch: int | None = None) -> int:

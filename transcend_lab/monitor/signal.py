@@ -46,7 +46,10 @@ class SignalMonitorResult:
     ----------
     name : str
     mu0, sigma : float
-        Nominal value and GLR sigma (long-run std), signal units.
+        Nominal value and GLR sigma (long-run std), signal units.  With
+        ``baseline='tracking'`` and ``noise_detrend`` the nominal value is the
+        nominal window's straight line at the window's end, where the observer
+        starts.
     threshold : float
         GLR threshold h.
     slope_sigma : float
@@ -197,10 +200,17 @@ def monitor_signal(
             batch = (None if cfg.noise_batch_s is None
                      else max(1, int(round(cfg.noise_batch_s / dt))))
             m_est, sigma = nominal_statistics(ynom, name, lags=lags,
-                                              estimator=cfg.noise_estimator, batch=batch)
+                                              estimator=cfg.noise_estimator, batch=batch,
+                                              detrend=cfg.noise_detrend)
             used = (batch_length(ynom.size, batch) if cfg.noise_estimator == "batch_means"
                     else None)
             sigma *= noise_margin_factor(cfg.noise_margin, lags, ynom.size, batch=used)
+            if cfg.noise_detrend and cfg.baseline == "tracking":
+                # the window drifts along its line: the observer starts where the line
+                # ends, not at the window's mean (half the drift behind)
+                idx = np.flatnonzero(~miss[lo:hi]).astype(float)
+                idx -= idx.mean()
+                m_est += float(idx @ (ynom - m_est)) / float(idx @ idx) * idx[-1]
         if q is not None:
             sigma = max(sigma, q / math.sqrt(12.0))
         if mu0 is None:

@@ -104,10 +104,12 @@ def monitor_variants(spec: ModelFile | str = "skab") -> dict[str, MonitorConfig]
     * ``'paper'``: constant nominal mean, per-sample noise (``autocov``), the
       model file's durations (the paper's assumptions at 1 Hz);
     * ``'coloured noise'``: constant mean, batch-means long-run sigma;
-    * ``'drift-robust'``: the model file's configuration (tracking observer, and
-      the GLR on residuals clipped at ``glr_clip`` sigma).
+    * ``'drift-robust'``: the model file's configuration (tracking observer, the
+      noise around the nominal window's line, and the GLR on residuals clipped at
+      ``glr_clip`` sigma).
 
-    The first three have no clipping (the paper's GLR).
+    The first three have no clipping (the paper's GLR) and take the noise around
+    the window's mean.
     """
     spec = _spec(spec)
     after = model_monitor_config(spec)
@@ -116,8 +118,9 @@ def monitor_variants(spec: ModelFile | str = "skab") -> dict[str, MonitorConfig]
             false_alarm_interval=after.false_alarm_interval, settling_time=after.settling_time,
             rebaseline_time=after.rebaseline_time),
         "paper": replace(after, baseline="constant", noise_estimator="autocov",
-                         noise_batch_s=None, glr_clip=None),
-        "coloured noise": replace(after, baseline="constant", glr_clip=None),
+                         noise_batch_s=None, noise_detrend=False, glr_clip=None),
+        "coloured noise": replace(after, baseline="constant", noise_detrend=False,
+                                  glr_clip=None),
         "drift-robust": after,
     }
 
