@@ -31,7 +31,6 @@ import math
 from dataclasses import replace
 
 import numpy as np
-from scipy.signal import lfilter
 
 from ..constants import SENSORS, SensorSpec
 
@@ -61,6 +60,10 @@ def first_order_lag(u: np.ndarray, dt: float, tau: float) -> np.ndarray:
     b1 = 1.0 - tau / dt * (1.0 - a)
     b0 = (1.0 - a) - b1
     # y[n] = a y[n-1] + b1 u[n] + b0 u[n-1]; steady initial state y[-1] = u[0]
+    # imported here: scipy.signal costs about half a second of start-up, which the
+    # diagnosis of a recording (the CLI) does not need
+    from scipy.signal import lfilter
+
     zi = np.array([a * u[0] + b0 * u[0]])
     y = lfilter([b1, b0], [1.0, -a], u, zi=zi)[0]
     return y
