@@ -132,3 +132,31 @@ def test_a_file_that_cannot_be_read_is_a_row_with_its_error(tmp_path):
     assert row["name"] == "valve1/99" and not row["in_time"] and row["true_kept"] is False
     good = rd.evaluate_file(src)
     assert good["error"] is None and good["in_time"]
+
+
+def test_diagnose_of_a_declared_system_does_not_load_the_cooling_simulator(tmp_path):
+    """The command's start-up is most of its time on a SKAB file (bench/bench_skab.py,
+    target 2 s): a system declared in a file needs neither the cooling testbed's
+    ``scipy.signal`` nor the identification's ``scipy.stats`` (about 2 s of imports
+    together on a loaded 2-core machine).  A hand-written file in SKAB's layout."""
+    import subprocess
+    import sys
+
+    rng = np.random.default_rng(0)
+    head = ("datetime;Accelerometer1RMS;Accelerometer2RMS;Current;Pressure;Temperature;"
+            "Thermocouple;Voltage;Volume Flow RateRMS")
+    rows = [head] + [
+        f"2020-03-09 10:{k // 60:02d}:{k % 60:02d};0.2;0.3;1.5;"
+        f"{0.33 * round(rng.normal(0.8, 0.2) / 0.33):.3f};70.0;25.0;230.0;"
+        f"{round(rng.normal(32.0 - 4.0 * (k >= 500), 0.6)):.1f}" for k in range(900)]
+    path = tmp_path / "logger.csv"
+    path.write_text("\n".join(rows) + "\n", encoding="utf-8")
+    code = ("import sys\nfrom transcend_lab.lab.cli import main\n"
+            f"rc = main(['diagnose', {str(path)!r}, '--model', 'skab'])\n"
+            "print(rc, [m for m in ('scipy.signal', 'scipy.stats') if m in sys.modules])\n")
+    run = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         timeout=120)
+    assert run.returncode == 0, run.stderr
+    last = run.stdout.strip().splitlines()[-1]
+    assert last == "0 []", (last, run.stdout[-2000:])
+    assert "first alarm at" in run.stdout
