@@ -25,11 +25,13 @@ test: setup
 	$(BIN)/python -m pytest -q -n $(TEST_WORKERS) --dist loadgroup
 
 ## Run all notebooks in full and write reports/ (executed notebook, HTML, PNG, metrics.json).
+## Notebook 09 needs the SKAB files: --download fetches them into the data cache
+## ($TRANSCEND_LAB_DATA, else pooch's user cache); offline, 09 is skipped with the reason.
 reproduce: setup
-	$(BIN)/transcend-lab reproduce
+	$(BIN)/transcend-lab reproduce --download
 
 smoke: setup
-	$(BIN)/transcend-lab reproduce --smoke
+	$(BIN)/transcend-lab reproduce --smoke --download
 
 # --- teaching (issue 13): JupyterLab, the browser suite, the Voila dashboard ------------
 # As root (a container, CI) Jupyter refuses to start without --allow-root.

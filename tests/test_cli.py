@@ -75,8 +75,9 @@ def test_reproduce_unknown_notebook_exits_2(capsys):
 def test_reproduce_lists_failures_and_exits_1(monkeypatch, tmp_path, capsys):
     seen = {}
 
-    def fake_run(names, smoke, reports_dir, seed, log, timeout):
+    def fake_run(names, smoke, reports_dir, seed, log, timeout, download):
         seen.update(names=names, smoke=smoke, reports_dir=reports_dir, seed=seed)
+        assert download is False  # only with --download
         assert timeout == cli.REPRODUCE_CELL_TIMEOUT  # a lost kernel message cannot hang it
         log("running ...")
         return [NotebookResult("01_a", True, 1.0, tmp_path / "01_a"),
@@ -89,6 +90,23 @@ def test_reproduce_lists_failures_and_exits_1(monkeypatch, tmp_path, capsys):
     assert seen == {"names": ["01", "02"], "smoke": True, "reports_dir": tmp_path, "seed": 0}
     assert "1 of 2 notebooks ok" in out
     assert "02_b: cell 3: KeyError" in err and "01_a:" not in err
+
+
+def test_reproduce_with_a_notebook_skipped_for_its_data_exits_0(monkeypatch, tmp_path,
+                                                                capsys):
+    seen = {}
+
+    def fake_run(names, **kw):
+        seen.update(kw)
+        return [NotebookResult("01_a", True, 1.0, tmp_path),
+                NotebookResult("09_r", False, 0.0, tmp_path, skipped="SKAB file(s) missing")]
+
+    monkeypatch.setattr(reports, "run_notebooks", fake_run)
+    assert cli.main(["reproduce", "--download"]) == 0
+    out, err = capsys.readouterr()
+    assert seen["download"] is True
+    assert "1 of 2 notebooks ok, 1 skipped" in out
+    assert "skipped 09_r: SKAB file(s) missing" in err and "failed" not in err
 
 
 def test_reproduce_all_ok_exits_0(monkeypatch, tmp_path, capsys):

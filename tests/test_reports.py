@@ -329,3 +329,56 @@ def test_index_follows_the_paper_and_keeps_unknown_notebooks(tmp_path: Path) -> 
     assert "delay_vs_snr.png" in extras and 'src="02_glr_noisy_steps/fig2.png"' not in extras
     assert '<h2 id="07_evaluation">' in text and "07_evaluation/confusion.png" in text
     assert "Fig. 1" not in text  # no image, no entry
+
+
+def _needs_skab(nbdir: Path, name: str = "c_real") -> Path:
+    nb = _notebook(["raise RuntimeError('a skipped notebook must not run')"], PARAMS)
+    nb.metadata["transcend_lab"] = {"requires_skab": ["valve1/0"]}
+    path = nbdir / f"{name}.ipynb"
+    nbformat.write(nb, path)
+    return path
+
+
+def test_a_notebook_without_its_benchmark_data_is_skipped_with_the_reason(
+        tmp_path, monkeypatch):
+    """Without the SKAB files in the cache (and without ``download``) the notebook is not
+    run: the result, its run.json and the index say why; with ``download`` the files are
+    fetched first, and a failed fetch (no network) is a skip with pooch's error."""
+    from transcend_lab import datasets
+
+    nbdir, out, cache = tmp_path / "notebooks", tmp_path / "reports", tmp_path / "cache"
+    nbdir.mkdir()
+    _needs_skab(nbdir)
+    monkeypatch.setenv("TRANSCEND_LAB_DATA", str(cache))
+    lines: list[str] = []
+    (res,) = reports.run_notebooks(None, reports_dir=out, notebooks_dir=nbdir, log=lines.append)
+    assert not res.ok and res.error is None
+    assert "valve1/0" in res.skipped and str(cache) in res.skipped
+    assert "--download" in res.skipped and "TRANSCEND_LAB_DATA" in res.skipped
+    run = json.loads((out / "c_real" / "run.json").read_text())
+    assert run["ok"] is False and run["skipped"] == res.skipped
+    assert "skipped: SKAB file(s)" in (out / "index.html").read_text()
+    assert any("c_real: skipped" in line for line in lines)
+
+    def offline(name, download=True):
+        raise ConnectionError("no route to raw.githubusercontent.com")
+
+    monkeypatch.setattr(datasets, "skab", offline)
+    (res,) = reports.run_notebooks(None, reports_dir=out, notebooks_dir=nbdir, download=True)
+    assert res.skipped.startswith("SKAB file 'valve1/0' could not be fetched")
+    assert "ConnectionError: no route" in res.skipped
+
+    fetched = []
+
+    def fake_fetch(name, download=True):  # puts the file where the cache looks for it
+        target = cache / datasets.skab_path(name)
+        target.parent.mkdir(parents=True, exist_ok=True)
+        target.write_text("datetime;x\n")
+        fetched.append(name)
+        return target
+
+    monkeypatch.setattr(datasets, "skab", fake_fetch)
+    (res,) = reports.run_notebooks(None, reports_dir=out, notebooks_dir=nbdir, download=True,
+                                   timeout=120)
+    assert fetched == ["valve1/0"] and res.skipped is None
+    assert not res.ok and "a skipped notebook must not run" in res.error  # it ran

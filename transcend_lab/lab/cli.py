@@ -66,13 +66,19 @@ def add_reproduce(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("reproduce", help="run the notebooks and write reports/",
                        description="Run the notebooks with papermill into reports/NAME/ "
                        "(executed notebook, HTML, PNG figures, metrics.json) and write "
-                       "reports/index.html. Exit status 1 if any notebook fails.")
+                       "reports/index.html. Exit status 1 if any notebook fails. A notebook "
+                       "on benchmark data whose files are not in the data cache is skipped "
+                       "with the reason (exit status 0), unless --download fetches them.")
     p.add_argument("names", nargs="*", metavar="NAME",
                    help="notebook names or unique prefixes, e.g. 02 (default: all)")
     p.add_argument("--smoke", action="store_true", help="small, fast runs (under 60 s each)")
     p.add_argument("--seed", type=int, default=0, help="the notebooks' seed (default 0)")
     p.add_argument("--reports-dir", type=Path, default=None,
                    help="output folder (default: the project's reports/)")
+    p.add_argument("--download", action="store_true",
+                   help="fetch the benchmark files a notebook needs (SKAB, GPL-3.0, from its "
+                   "repository at the pinned commit, SHA-256 checked) into the data cache "
+                   "($TRANSCEND_LAB_DATA, else pooch's user cache) before running it")
     p.set_defaults(handler=cmd_reproduce)
 
 
@@ -82,17 +88,24 @@ REPRODUCE_CELL_TIMEOUT = 600.0
 
 
 def cmd_reproduce(args: argparse.Namespace) -> int:
-    """Run the notebooks; 0 when all succeed, 1 (listing them) when any fails."""
+    """Run the notebooks; 0 when all succeed or are skipped for missing benchmark data
+    (listed), 1 (listing them) when any fails."""
     from ..core.paths import REPORTS_DIR
     from . import reports
 
     reports_dir = args.reports_dir or REPORTS_DIR
     results = reports.run_notebooks(args.names or None, smoke=args.smoke,
                                     reports_dir=reports_dir, seed=args.seed, log=_err,
-                                    timeout=REPRODUCE_CELL_TIMEOUT)
+                                    timeout=REPRODUCE_CELL_TIMEOUT, download=args.download)
     index = Path(reports_dir) / "index.html"
-    failed = [r for r in results if not r.ok]
-    print(f"{len(results) - len(failed)} of {len(results)} notebooks ok; see {index}")
+    skipped = [r for r in results if getattr(r, "skipped", None)]
+    failed = [r for r in results if not r.ok and r not in skipped]
+    ok = len(results) - len(failed) - len(skipped)
+    print(f"{ok} of {len(results)} notebooks ok"
+          + (f", {len(skipped)} skipped (benchmark data not in the cache)" if skipped else "")
+          + f"; see {index}")
+    for r in skipped:
+        _err(f"skipped {r.name}: {r.skipped}")
     if failed:
         _err("failed notebooks:")
         for r in failed:

@@ -341,6 +341,9 @@ class NotebookResult:
         The report's ``metrics.json``.
     smoke : bool
         Whether it ran in smoke mode.
+    skipped : str or None
+        Why the notebook was not run (benchmark files it needs are not in the data
+        cache); then ``ok`` is False and ``error`` None.
     """
 
     name: str
@@ -351,6 +354,7 @@ class NotebookResult:
     figures: tuple[str, ...] = ()
     metrics: dict[str, Any] = field(default_factory=dict)
     smoke: bool = False
+    skipped: str | None = None
 
 
 def notebook_names(notebooks_dir: str | os.PathLike[str] = NOTEBOOKS_DIR) -> list[str]:
@@ -610,11 +614,17 @@ def run_notebooks(names: Iterable[str] | None = None, smoke: bool = False,
                   reports_dir: str | os.PathLike[str] = REPORTS_DIR, *,
                   notebooks_dir: str | os.PathLike[str] = NOTEBOOKS_DIR, seed: int = 0,
                   timeout: float | None = None,
-                  log: Callable[[str], None] | None = None) -> list[NotebookResult]:
+                  log: Callable[[str], None] | None = None,
+                  download: bool = False) -> list[NotebookResult]:
     """Run notebooks into ``reports_dir/NAME/`` and write ``reports_dir/index.html``.
 
     Every requested notebook runs even if an earlier one fails; look at
-    ``result.ok`` and ``result.error``.
+    ``result.ok`` and ``result.error``.  A notebook on benchmark data (SKAB, its
+    metadata ``transcend_lab.requires_skab``) whose files are not in the data cache
+    (:func:`transcend_lab.datasets.cache_dir`) is fetched first with ``download``
+    and otherwise, or when the fetch fails, not run: ``result.skipped`` says why,
+    and so do its ``run.json`` and the index.  Notebooks never touch the network
+    themselves.
 
     Parameters
     ----------
@@ -633,6 +643,9 @@ def run_notebooks(names: Iterable[str] | None = None, smoke: bool = False,
         Per-cell timeout in seconds.
     log : callable or None
         Called with one progress line per notebook (the CLI prints them).
+    download : bool, default False
+        Fetch the benchmark files a notebook needs (:func:`transcend_lab.datasets.skab`:
+        pooch, the pinned commit, SHA-256 checked) before running it.
 
     Returns
     -------
@@ -649,6 +662,13 @@ def run_notebooks(names: Iterable[str] | None = None, smoke: bool = False,
     chosen = _resolve_names(names, notebooks_dir)
     results: list[NotebookResult] = []
     for name in chosen:
+        why = _missing_data(notebooks_dir / f"{name}.ipynb", download, log)
+        if why:
+            res = _skipped(name, reports_dir / name, why, smoke, seed)
+            results.append(res)
+            if log:
+                log(f"  {name}: skipped: {why}")
+            continue
         if log:
             log(f"running {name} ({'smoke' if smoke else 'full'}) ...")
         try:
@@ -665,6 +685,42 @@ def run_notebooks(names: Iterable[str] | None = None, smoke: bool = False,
             log(f"  {name}: {status} ({res.seconds:.1f} s, {len(res.figures)} figures)")
     write_index(reports_dir)
     return results
+
+
+def _missing_data(path: Path, download: bool, log: Callable[[str], None] | None
+                  ) -> str | None:
+    """None when the benchmark files ``path`` needs are in the cache (fetched first
+    with ``download``); else one line saying which are missing and how to get them."""
+    from .. import datasets
+
+    missing = datasets.missing_for_notebook(path)
+    if missing and download:
+        if log:
+            log(f"fetching SKAB file(s) {missing} into {datasets.cache_dir()} ...")
+        for n in missing:
+            try:
+                datasets.skab(n, download=True)
+            except Exception as exc:  # noqa: BLE001 - no network, a bad hash: reported
+                return (f"SKAB file {n!r} could not be fetched into "
+                        f"{datasets.cache_dir()}: {_error_line(exc)}")
+        missing = datasets.missing_for_notebook(path)
+    if not missing:
+        return None
+    return (f"SKAB file(s) {missing} not in the data cache {datasets.cache_dir()}: set "
+            f"TRANSCEND_LAB_DATA to a copy of the benchmark, or run "
+            f"'transcend-lab reproduce --download' (docs/real_data.md section 3)")
+
+
+def _skipped(name: str, folder: Path, why: str, smoke: bool, seed: int) -> NotebookResult:
+    """The result and ``run.json`` of a notebook not run (its data are missing)."""
+    folder = folder.resolve()
+    _clean_folder(folder, name)
+    folder.mkdir(parents=True, exist_ok=True)
+    _write_json(folder / "run.json", {"name": name, "ok": False, "error": None,
+                                      "skipped": why, "seconds": 0.0, "smoke": bool(smoke),
+                                      "seed": int(seed), "attempts": 0})
+    return NotebookResult(name=name, ok=False, seconds=0.0, folder=folder, smoke=bool(smoke),
+                          skipped=why)
 
 
 # --------------------------------------------------------------------------- index.html
@@ -886,11 +942,13 @@ def write_index(reports_dir: str | os.PathLike[str] = REPORTS_DIR) -> Path:
                 run = json.loads((folder / "run.json").read_text())
         metrics = metrics_of.get(name, {})
         ok = run.get("ok", True)
+        skipped = run.get("skipped")
+        word = "ok" if ok else "skipped" if skipped else "failed"
         toc.append(f'<li><a href="#{esc(name)}">{esc(name)}</a> '
-                   f'<span class="{"ok" if ok else "fail"}">{"ok" if ok else "failed"}</span>'
-                   "</li>")
+                   f'<span class="{"ok" if ok else "fail"}">{word}</span></li>')
         parts.append(f'<h2 id="{esc(name)}">{esc(name)}</h2>')
         status = ('<span class="ok">ok</span>' if ok else
+                  f'<span class="fail">skipped: {esc(str(skipped))}</span>' if skipped else
                   f'<span class="fail">failed: {esc(str(run.get("error")))}</span>')
         mode = "" if not run else (f" &middot; {'smoke' if run.get('smoke') else 'full'} run, "
                                    f"seed {run.get('seed')}, {run.get('seconds')} s")

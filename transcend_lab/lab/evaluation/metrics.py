@@ -22,7 +22,7 @@ Examples
 --------
 >>> classification_error(['Irad_out+', 'Rleak-'], 'Rleak-')
 1.0
->>> round(utility(['Rleak-'], 'Rleak-', n_faults=22), 3), round(utility([], None, 22), 3)
+>>> round(utility(['Rleak-'], 'Rleak-', n_faults=20), 3), round(utility([], None, 20), 3)
 (1.0, 1.0)
 """
 
@@ -100,12 +100,14 @@ def utility(candidates: Sequence[str], truth: str | None, n_faults: int) -> floa
 
     Examples
     --------
-    >>> round(utility(['Rrad+'], 'Rleak-', 22), 3), round(utility([], 'Rleak-', 22), 3)
-    (0.455, 0.477)
-    >>> round(utility(['Rleak-', 'Irad_out+'], 'Rleak-', 22), 3)
-    0.727
-    >>> round(utility(['Rleak-'], None, 22), 3)
-    0.955
+    With the 20 faults of the cooling model (10 parameters):
+
+    >>> round(utility(['Rrad+'], 'Rleak-', 20), 3), round(utility([], 'Rleak-', 20), 3)
+    (0.45, 0.475)
+    >>> round(utility(['Rleak-', 'Irad_out+'], 'Rleak-', 20), 3)
+    0.725
+    >>> round(utility(['Rleak-'], None, 20), 3)
+    0.95
     """
     if isinstance(n_faults, bool) or not isinstance(n_faults, (int, np.integer)) or n_faults < 1:
         raise ValueError(f"n_faults: expected an int >= 1, got {n_faults!r}")
