@@ -14,7 +14,8 @@ import numpy as np
 
 from ..signals.median import long_run_variance
 
-__all__ = ["nominal_statistics", "noise_margin_factor", "batch_length", "detrend_bias"]
+__all__ = ["nominal_statistics", "noise_margin_factor", "batch_length", "detrend_bias",
+           "window_slope"]
 
 
 def nominal_statistics(y: np.ndarray, name: str = "x", *, lags: int = 4,
@@ -103,7 +104,7 @@ def nominal_statistics(y: np.ndarray, name: str = "x", *, lags: int = 4,
     d = y - mu
     if detrend:
         t = np.arange(n, dtype=float) - (n - 1) / 2.0
-        d = d - t * (float(t @ d) / float(t @ t))
+        d = d - t * window_slope(y)
     if estimator == "batch_means":
         var = long_run_variance(d, batch=used)
     else:
@@ -116,6 +117,22 @@ def nominal_statistics(y: np.ndarray, name: str = "x", *, lags: int = 4,
                          f"give its sigma in MonitorConfig(sigma={{{name!r}: ...}})")
     return mu, math.sqrt(var)
 
+
+
+def window_slope(y: np.ndarray, positions: np.ndarray | None = None) -> float:
+    """Least-squares slope of ``y`` against ``positions`` (default ``0, 1, ...``), in
+    signal units per sample: the line that ``nominal_statistics(detrend=True)`` removes.
+
+    >>> round(window_slope(np.array([1.0, 2.0, 4.0])), 3)
+    1.5
+    >>> round(window_slope(np.array([1.0, 2.0, 4.0]), np.array([0.0, 1.0, 3.0])), 3)
+    1.0
+    """
+    y = np.asarray(y, dtype=float)
+    t = (np.arange(y.size, dtype=float) if positions is None
+         else np.asarray(positions, dtype=float))
+    t = t - t.mean()
+    return float(t @ (y - y.mean())) / float(t @ t)
 
 
 def detrend_bias(n: int, estimator: str = "autocov", *, lags: int = 4,

@@ -31,7 +31,7 @@ from ..signals.median import median_filter
 from .config import MonitorConfig, samples_per_step
 from .jump import jump_label
 from .magnitude import Detection, magnitude_symbols
-from .nominal import batch_length, noise_margin_factor, nominal_statistics
+from .nominal import batch_length, noise_margin_factor, nominal_statistics, window_slope
 from .residual import detect_changes
 from .slope import slope_band, slope_symbols
 
@@ -209,8 +209,7 @@ def monitor_signal(
                 # the window drifts along its line: the observer starts where the line
                 # ends, not at the window's mean (half the drift behind)
                 idx = np.flatnonzero(~miss[lo:hi]).astype(float)
-                idx -= idx.mean()
-                m_est += float(idx @ (ynom - m_est)) / float(idx @ idx) * idx[-1]
+                m_est += window_slope(ynom, idx) * (idx[-1] - idx.mean())
         if q is not None:
             sigma = max(sigma, q / math.sqrt(12.0))
         if mu0 is None:
