@@ -508,6 +508,36 @@ def test_a_jammed_thermostat_on_its_exact_plant_is_fitted_to_the_noise():
     assert top["chi2"] < 1.1 * 1416
 
 
+def test_a_small_leak_is_fitted_to_the_bottom_of_its_valley():
+    """The shipped small leak (1.5 mm ball valve), noise seed 1, at the default 50 Hz.  The
+    leak's fit starts far from its minimum (chi2 12 477) and used to end on its way down when
+    its budget of 30 simulations ran out: 1.74 mm with the atmospheric pressure 9 % high,
+    chi2 1136, where the true size leaves 861 on the same window."""
+    from transcend_lab.systems.cooling.identification import fit as cfit
+    from transcend_lab.systems.cooling.identification.calibration import calibrate
+    from transcend_lab.systems.cooling.identification.fault_models import fault_model
+    from transcend_lab.systems.cooling.identification.window import _data, _window
+
+    run = _run("small_leak", seed=1)
+    ident = ci.identify(run.recording, run.result, trace=run.trace)
+    leak = next(e for e in ident if e["fault"] == "Rleak-")
+    assert ident[0]["fault"] == "Rleak-" and not leak["rejected"]
+    assert leak["diameter_mm"] == pytest.approx(1.5, rel=0.05)
+    assert leak["p_atm_kPa"] == pytest.approx(101.325, rel=0.03)
+    # the true size (gauge at its nominal value, the best of a few ramps and its best onset)
+    onset, win, _ = _window(run.recording, run.result, run.trace, ci.WINDOW)
+    cal = calibrate(run.recording)
+    data = _data(run.recording, cal, onset, win)
+    fm = fault_model("Rleak-", cal.opening)
+    prob = cfit._Problem(cal, fm, data)
+    theta = fm.to_internal(1.5)
+    truth = min(float(r @ r) for r in (
+        prob.residuals(prob.vector(theta, ramp, prob.best_onset(theta, ramp), 0.0))
+        for ramp in (0.3, 0.5, 1.0)))
+    assert leak["window"] == pytest.approx(list(win))
+    assert leak["chi2"] <= truth
+
+
 def test_the_onset_grid_costs_equal_one_interpolation_per_onset(monkeypatch):
     """The grid search of the onset moves one interpolated series by whole samples; the
     costs are those of interpolating every onset on its own, spikes left out included."""

@@ -52,8 +52,13 @@ CLOSING_FIT_SIMS: int = 15
 CLOSING_GRID: int = 11
 CLOSING_BEFORE: float = 0.4
 CLOSING_GAIN: float = 10.0
-#: Plant simulations of the trust-region fit of a candidate after its start.
-FIT_SIMS: int = 30
+#: Plant simulations the trust-region fit of a candidate may run after its start: a cost
+#: bound, not a stopping rule.  A leak has four coordinates (size, ramp, gauge, onset), so
+#: each Jacobian costs three simulations; unbounded, its fits on the shipped scenarios
+#: (seeds 0 and 1) converged within 46 simulations for the true leak and 77 for the
+#: other one, every other fault within 23.  With 30, the small leak's fit ended on its
+#: way down the valley (1.74 mm for 1.5 mm, chi2 1136 where 1.5 mm leaves 861).
+FIT_SIMS: int = 80
 #: A candidate whose starting point leaves more than this many times the squared
 #: residuals of the best candidate's start (or of the number of residuals, if larger) is
 #: rejected without a fit: its residual RMS is at least sqrt(25) = 5 times the best one's.
