@@ -323,11 +323,14 @@ def test_a_plant_the_model_cannot_be_calibrated_to_keeps_its_diagnosis(monkeypat
     ({"T1": "K", "T2": "K"}, 1.0, 273.15),
     ({"P1": "bar", "P2": "bar"}, 0.01, 0.0),
     ({"P1": "Pa", "P2": "Pa"}, 1000.0, 0.0),
+    ({"T1": "degF", "T2": "degF"}, 1.8, 32.0),
+    ({"P1": "psig", "P2": "psig"}, 1.0 / 6.894757293168361, -101.325 / 6.894757293168361),
+    ({"P1": "barg", "P2": "barg"}, 0.01, -1.01325),
 ])
 def test_a_recording_in_other_units_gets_the_same_diagnosis(tmp_path, units, scale, offset):
-    """The cooling model reads degC and kPa: kelvin, bar and Pa are converted (before, a
-    recording in bar kept its numbers, so the slope bands were 100 times too wide and the
-    identification could not calibrate)."""
+    """The cooling model reads degC and kPa absolute: kelvin, Fahrenheit, bar, Pa and gauge
+    pressures are converted (before, a recording in bar kept its numbers, so the slope bands
+    were 100 times too wide and the identification could not calibrate)."""
     from transcend_lab.core.recording import Recording
 
     base = tl.read_csv(LARGE)

@@ -153,6 +153,21 @@ def test_units_in_the_header_are_read_and_the_time_converted_to_seconds(tmp_path
     assert rec.sample_time == pytest.approx(0.02) and rec.time[-1] == pytest.approx(0.2)
 
 
+def test_fahrenheit_psi_and_gauge_units_in_the_header_convert_to_degc_and_kpa_absolute(tmp_path):
+    from transcend_lab.core.recording import convert_units
+
+    lines = ["time,T1 [°F],T2 (degF),P1 [psig],P2 (barg)",
+             *(f"{0.02 * i:.2f},192.02,192.38,11.3,0.78" for i in range(11))]
+    rec = read_csv(_write(tmp_path, lines, {"nominal_window": [0.0, 0.1], "fault": None}))
+    assert rec.units == {"T1": "degF", "T2": "degF", "P1": "psig", "P2": "barg"}
+    out = convert_units(rec, {"T1": "degC", "T2": "degC", "P1": "kPa", "P2": "kPa"})
+    row = out.frame.iloc[0]
+    assert (row["T1"], row["T2"]) == (pytest.approx(88.9), pytest.approx(89.1))
+    assert row["P1"] == pytest.approx(101.325 + 11.3 * 6.894757, rel=1e-6)
+    assert row["P2"] == pytest.approx(179.325)
+    assert out.meta["converted_units"] == rec.units
+
+
 def test_a_header_unit_that_contradicts_the_sidecar_or_an_unknown_time_unit_is_an_error(tmp_path):
     lines = ["time,T1,T2,P1 [bar],P2", *_rows()]
     with pytest.raises(ValueError, match=r"rec.csv: column 'P1'.*'bar' in the header but 'kPa'"):

@@ -45,22 +45,37 @@ from .jsonutil import to_jsonable
 __all__ = ["Recording", "read_csv", "check_samples", "default_nominal_window", "KNOWN_UNITS",
            "NOMINAL_FRACTION", "regularize", "ClockGrid", "detect_separator", "gap_mask",
            "SEPARATORS", "UNIT_ALIASES", "UNIT_CONVERSIONS", "convert_units", "TIME_UNITS",
-           "split_header_unit"]
+           "split_header_unit", "STANDARD_ATMOSPHERE_KPA"]
 
 #: Units a sidecar may name; the pipeline works in degC and kPa absolute.
+#: ``kPag``, ``barg`` and ``psig`` are gauge pressures (above the standard atmosphere).
 KNOWN_UNITS: frozenset[str] = frozenset({"degC", "kPa", "K", "Pa", "bar", "L/s", "m3/s", "rpm",
                                          "V", "%", "1", "L/min", "m3/h", "A", "g", "m",
-                                         "mm", "unknown"})
+                                         "mm", "degF", "psi", "kPag", "barg", "psig",
+                                         "unknown"})
 #: Other spellings of a known unit, as data loggers and spreadsheets write them.
 UNIT_ALIASES: dict[str, str] = {"°C": "degC", "℃": "degC", "deg C": "degC", "degree C": "degC",
                                 "Celsius": "degC", "celsius": "degC", "kelvin": "K",
                                 "kpa": "kPa", "l/min": "L/min", "l/s": "L/s", "m^3/s": "m3/s",
-                                "m³/s": "m3/s", "m^3/h": "m3/h", "m³/h": "m3/h"}
+                                "m³/s": "m3/s", "m^3/h": "m3/h", "m³/h": "m3/h",
+                                "°F": "degF", "deg F": "degF", "Fahrenheit": "degF",
+                                "fahrenheit": "degF", "kPaa": "kPa", "kPa(a)": "kPa",
+                                "kPa abs": "kPa", "bara": "bar", "bar(a)": "bar", "bar abs": "bar",
+                                "psia": "psi", "psi(a)": "psi", "kPa(g)": "kPag",
+                                "kPa g": "kPag", "kPa gauge": "kPag", "kpag": "kPag",
+                                "bar(g)": "barg", "bar g": "barg", "bar gauge": "barg",
+                                "psi(g)": "psig", "psi g": "psig", "psi gauge": "psig"}
+#: The atmosphere a gauge pressure is read against [kPa] (the standard atmosphere).
+STANDARD_ATMOSPHERE_KPA: float = 101.325
+_PSI_KPA = 6.894757293168361   # 1 lbf/in^2 [kPa]
 #: ``(from, to) -> (scale, offset)``: ``value_to = scale * value_from + offset``.
 UNIT_CONVERSIONS: dict[tuple[str, str], tuple[float, float]] = {
     ("K", "degC"): (1.0, -273.15), ("Pa", "kPa"): (1e-3, 0.0), ("bar", "kPa"): (100.0, 0.0),
     ("L/min", "L/s"): (1.0 / 60.0, 0.0), ("m3/s", "L/s"): (1e3, 0.0),
-    ("m3/h", "L/s"): (1e3 / 3600.0, 0.0)}
+    ("m3/h", "L/s"): (1e3 / 3600.0, 0.0), ("degF", "degC"): (5.0 / 9.0, -160.0 / 9.0),
+    ("psi", "kPa"): (_PSI_KPA, 0.0), ("kPag", "kPa"): (1.0, STANDARD_ATMOSPHERE_KPA),
+    ("barg", "kPa"): (100.0, STANDARD_ATMOSPHERE_KPA),
+    ("psig", "kPa"): (_PSI_KPA, STANDARD_ATMOSPHERE_KPA)}
 _DEFAULT_UNITS = {"T": "degC", "P": "kPa"}
 _REL_TOL = 1e-6  # allowed relative jitter of the sample time
 #: Without a declared nominal window, the first this fraction of a record is taken as nominal.
@@ -625,6 +640,13 @@ def convert_units(recording: Recording, wanted: dict[str, str],
     >>> out = convert_units(rec, {'T1': 'degC'})
     >>> out.units['T1'], round(float(out.frame['T1'].iloc[1]), 2), out.meta['converted_units']
     ('degC', 90.1, {'T1': 'K'})
+
+    A gauge pressure is read against the standard atmosphere:
+
+    >>> rec = Recording.from_frame(pd.DataFrame({'time': [0.0, 1.0], 'P1': [11.3, 11.4]}),
+    ...                            nominal_window=[0, 1], units={'P1': 'psig'})
+    >>> round(float(convert_units(rec, {'P1': 'kPa'}).frame['P1'].iloc[0]), 2)
+    179.24
     """
     units = recording.units
     frame = recording.frame
