@@ -117,6 +117,26 @@ def test_valve_files_delay_and_candidates():
     assert kept.mean() >= 0.85, df[["name", "delay", "candidates"]]
 
 
+def test_the_operating_curve_matches_the_single_runs_and_keeps_the_records_events():
+    """The curve's row at the shipped design is the plain false-alarm rate and valve
+    evaluation; a threshold twelve times stricter keeps the anomaly-free record's alarms
+    (measured: 7 and 7), so those are events of the record, not noise near the threshold.
+    """
+    path = _skab("anomaly-free/anomaly-free")
+    names = [n for n in rd.available() if n.startswith("valve")]
+    curve = rd.operating_curve(path, names, intervals=(7200.0, 86400.0))
+    assert curve["design_per_hour"].tolist() == pytest.approx([1.0, 1.0 / 12.0])
+    shipped = rd.false_alarm_rate(path)
+    assert curve["alarms"].iloc[0] == shipped["n_alarms"]
+    if names:
+        table = rd.evaluate_files(names)
+        assert curve["in_time"].iloc[0] == int(table["in_time"].sum())
+        assert curve["valve_files"].iloc[0] == len(names)
+    assert curve["alarms"].iloc[1] >= curve["alarms"].iloc[0] - 1
+    with pytest.raises(ValueError, match="intervals"):
+        rd.operating_curve(path, names, intervals=(0.0,))
+
+
 def test_a_file_that_cannot_be_read_is_a_row_with_its_error(tmp_path):
     """One broken file in a study over many: its row says why, the others go on."""
     src = _skab("valve1/0")

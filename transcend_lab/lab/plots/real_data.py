@@ -23,6 +23,7 @@ from ...monitor import MonitorConfig
 from ...monitor.signal import SignalMonitorResult, monitor_signal
 
 __all__ = ["monitor_details", "plot_monitor", "plot_delays", "plot_false_alarms",
+           "plot_operating_curve",
            "plot_alarm_timeline"]
 
 
@@ -120,6 +121,42 @@ def plot_false_alarms(rates: Mapping[str, float], design: float) -> Figure:
     ax.invert_yaxis()
     ax.set_xlabel("false alarms per hour (whole system)")
     ax.legend(fontsize=8)
+    fig.tight_layout()
+    return fig
+
+
+def plot_operating_curve(curve: pd.DataFrame, target_factor: float = 2.0) -> Figure:
+    """False alarms per hour and valve files in time over the design rate (``operating_curve``).
+
+    Left: the measured rate on the fault-free record against the design (the
+    dotted line is ``target_factor`` times the design); right: the valve files
+    whose first alarm is in time, out of all of them.
+
+    >>> import matplotlib
+    >>> matplotlib.use('Agg')
+    >>> curve = pd.DataFrame({'design_per_hour': [2.0, 1.0], 'per_hour': [3.4, 2.6],
+    ...                       'in_time': [7, 9], 'early': [2, 0], 'valve_files': [10, 10]})
+    >>> len(plot_operating_curve(curve).axes)
+    2
+    """
+    fig, (a, b) = plt.subplots(1, 2, figsize=(9.5, 3.0))
+    x = curve["design_per_hour"].to_numpy(float)
+    a.plot(x, curve["per_hour"], "o-", color="C0", label="measured")
+    a.plot(x, target_factor * x, ":", color="k", lw=0.9, label=f"{target_factor:g} x design")
+    a.plot(x, x, "--", color="k", lw=0.9, label="design")
+    a.set_xscale("log")
+    a.set_yscale("log")
+    a.set_xlabel("design false alarms per hour")
+    a.set_ylabel("false alarms per hour")
+    a.legend(fontsize=8)
+    b.plot(x, curve["in_time"], "o-", color="C1", label="in time")
+    b.plot(x, curve["early"], "s--", color="C3", label="early")
+    b.axhline(float(curve["valve_files"].max()), color="k", lw=0.8)
+    b.set_xscale("log")
+    b.set_ylim(0, float(curve["valve_files"].max()) + 0.5)
+    b.set_xlabel("design false alarms per hour")
+    b.set_ylabel("valve files")
+    b.legend(fontsize=8)
     fig.tight_layout()
     return fig
 

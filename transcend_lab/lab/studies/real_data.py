@@ -4,6 +4,7 @@
 * :func:`false_alarm_rate` -- alarms per hour of the continuing monitor on fault-free data;
 * :func:`evaluate_file` -- detection delay and candidates on one labelled file;
 * :func:`evaluate_files` -- the same over every file in the cache;
+* :func:`operating_curve` -- both over the threshold's design false-alarm rate;
 * :func:`nab_score` and :func:`periodic_alarms` -- SKAB's change-point metric and the
   detector that alarms every 60 s without reading the data.
 
@@ -31,7 +32,8 @@ from ...pipeline import diagnose_recording, model_monitor_config, read_for_model
 
 __all__ = ["skab_change_points", "false_alarm_rate", "evaluate_file", "evaluate_files",
            "nab_score", "periodic_alarms", "available", "TRUE_FAULT", "monitor_variants",
-           "continuing_alarms", "nab_comparison", "skab_files"]
+           "continuing_alarms", "nab_comparison", "skab_files", "operating_curve",
+           "CURVE_INTERVALS"]
 
 #: The fault each labelled SKAB folder is (docs/real_data.md section 5).
 TRUE_FAULT: dict[str, str] = {"valve1": "Rvalve_in+", "valve2": "Rvalve_out+"}
@@ -204,6 +206,56 @@ def evaluate_files(names: list[str] | None = None, model: str | ModelFile = "ska
     """:func:`evaluate_file` on every labelled file in the cache (one row each)."""
     names = [n for n in available(names) if not n.startswith("anomaly-free")]
     rows = [evaluate_file(datasets.skab(n, download=False), model, config) for n in names]
+    return pd.DataFrame(rows)
+
+
+#: Design intervals between false alarms per sensor [s] of :func:`operating_curve`: from
+#: four times the shipped design rate (7200 s per sensor, one alarm per hour for the loop's
+#: two sensors) to a twelfth of it.
+CURVE_INTERVALS: tuple[float, ...] = (1800.0, 3600.0, 7200.0, 14400.0, 28800.0, 86400.0)
+
+
+def operating_curve(fault_free: str | Path, names: list[str] | None = None,
+                    model: str | ModelFile = "skab",
+                    intervals: tuple[float, ...] = CURVE_INTERVALS,
+                    config: MonitorConfig | None = None, limit: float = 60.0) -> pd.DataFrame:
+    """False alarms and valve detection over the threshold's design false-alarm rate.
+
+    For each design interval the monitor (the model file's, or ``config``) gets
+    ``false_alarm_interval`` = that many seconds per sensor, which sets the GLR
+    threshold (docs/signals.md section 5); then :func:`false_alarm_rate` runs on
+    the fault-free record and :func:`evaluate_files` on the labelled valve
+    files among ``names`` (default: every file in the cache).  A threshold that
+    trades one target for the other moves both columns; events of the
+    fault-free record that exceed every threshold keep ``alarms`` where it is.
+
+    Returns
+    -------
+    pandas.DataFrame
+        One row per interval: ``false_alarm_interval`` [s per sensor],
+        ``design_per_hour`` (whole system), ``alarms`` and ``per_hour`` on the
+        fault-free record, ``valve_files``, ``in_time`` (first alarm within
+        ``limit`` s of the first change point, none before), ``early`` and
+        ``median_delay`` [s] of the valve files.
+    """
+    spec = _spec(model)
+    base = model_monitor_config(spec) if config is None else config
+    rows = []
+    for interval in intervals:
+        if isinstance(interval, bool) or not isinstance(interval, (int, float)) or not interval > 0:
+            raise ValueError(f"intervals: expected numbers of seconds > 0, got {interval!r}")
+        cfg = replace(base, false_alarm_interval=float(interval))
+        fa = false_alarm_rate(fault_free, cfg, spec)
+        table = evaluate_files(names, spec, cfg)
+        valves = table[table["true_fault"].notna()]
+        delays = valves["delay"].dropna().astype(float)
+        rows.append({"false_alarm_interval": float(interval),
+                     "design_per_hour": fa["design_per_hour"], "alarms": fa["n_alarms"],
+                     "per_hour": fa["per_hour"], "valve_files": int(len(valves)),
+                     "in_time": int((valves["delay"].notna()
+                                     & valves["delay"].between(0.0, limit)).sum()),
+                     "early": int(valves["early"].sum()),
+                     "median_delay": float(delays.median()) if delays.size else float("nan")})
     return pd.DataFrame(rows)
 
 
