@@ -218,7 +218,7 @@ CURVE_INTERVALS: tuple[float, ...] = (1800.0, 3600.0, 7200.0, 14400.0, 28800.0, 
 def operating_curve(fault_free: str | Path, names: list[str] | None = None,
                     model: str | ModelFile = "skab",
                     intervals: tuple[float, ...] = CURVE_INTERVALS,
-                    config: MonitorConfig | None = None, limit: float = 60.0) -> pd.DataFrame:
+                    config: MonitorConfig | None = None) -> pd.DataFrame:
     """False alarms and valve detection over the threshold's design false-alarm rate.
 
     For each design interval the monitor (the model file's, or ``config``) gets
@@ -234,16 +234,16 @@ def operating_curve(fault_free: str | Path, names: list[str] | None = None,
     pandas.DataFrame
         One row per interval: ``false_alarm_interval`` [s per sensor],
         ``design_per_hour`` (whole system), ``alarms`` and ``per_hour`` on the
-        fault-free record, ``valve_files``, ``in_time`` (first alarm within
-        ``limit`` s of the first change point, none before), ``early`` and
-        ``median_delay`` [s] of the valve files.
+        fault-free record, ``valve_files``, ``in_time`` and ``early`` (as in
+        :func:`evaluate_file`) and ``median_delay`` [s] of the valve files.
     """
+    for interval in intervals:
+        if isinstance(interval, bool) or not isinstance(interval, (int, float)) or not interval > 0:
+            raise ValueError(f"intervals: expected numbers of seconds > 0, got {interval!r}")
     spec = _spec(model)
     base = model_monitor_config(spec) if config is None else config
     rows = []
     for interval in intervals:
-        if isinstance(interval, bool) or not isinstance(interval, (int, float)) or not interval > 0:
-            raise ValueError(f"intervals: expected numbers of seconds > 0, got {interval!r}")
         cfg = replace(base, false_alarm_interval=float(interval))
         fa = false_alarm_rate(fault_free, cfg, spec)
         table = evaluate_files(names, spec, cfg)
@@ -252,8 +252,7 @@ def operating_curve(fault_free: str | Path, names: list[str] | None = None,
         rows.append({"false_alarm_interval": float(interval),
                      "design_per_hour": fa["design_per_hour"], "alarms": fa["n_alarms"],
                      "per_hour": fa["per_hour"], "valve_files": int(len(valves)),
-                     "in_time": int((valves["delay"].notna()
-                                     & valves["delay"].between(0.0, limit)).sum()),
+                     "in_time": int(valves["in_time"].sum()),
                      "early": int(valves["early"].sum()),
                      "median_delay": float(delays.median()) if delays.size else float("nan")})
     return pd.DataFrame(rows)
