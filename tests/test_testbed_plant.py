@@ -127,3 +127,30 @@ def test_a_plant_above_the_cap_pressure_starts_vented_and_steady() -> None:
     for s in SENSORS:
         assert np.ptp(rec.frame[s.name].to_numpy()) < 0.01 * s.sigma, s.name
     assert steady_state().outputs["vented_L"] == 0.0  # the nominal plant's cap stays shut
+
+
+@pytest.mark.parametrize("field, v1", [("k_rad", 3.0e8), ("s_pump", 0.7), ("a_leak", 2e-6),
+                                       ("x_stuck", 0.2)])
+def test_a_ramp_of_the_right_hand_side_runs_between_its_two_plants(ss, field, v1) -> None:
+    """``rhs_for(p, ramp)``: the plant before the ramp at its start, the plant after it at
+    its end, and at its middle the plant with the field half-way (every rampable kind:
+    a resistance, the pump, a leak, the thermostat)."""
+    from dataclasses import replace
+
+    from transcend_lab.systems.cooling.testbed.plant import rhs_for
+
+    p = PlantParams()
+    v0 = 0.6 if field == "x_stuck" else getattr(p, field)
+    y = ss.state + np.array([1e-5, -1e-5, 1e-5, 300.0, 0.2, -0.1, 0.3, -0.2, 0.1])
+    f = rhs_for(p, (field, v0, v1, 2.0, 6.0))
+    for t, v in ((0.0, v0), (2.0, v0), (4.0, 0.5 * (v0 + v1)), (6.0, v1), (9.0, v1)):
+        ref = rhs(t, y, replace(p, **{field: v}))
+        assert np.allclose(f(t, y), ref, rtol=1e-12, atol=0.0), (field, t)
+    assert not np.allclose(f(0.0, y), f(9.0, y))
+
+
+def test_only_the_rampable_fields_ramp() -> None:
+    from transcend_lab.systems.cooling.testbed.plant import rhs_for
+
+    with pytest.raises(ValueError, match="'I_e' cannot be ramped"):
+        rhs_for(PlantParams(), ("I_e", 1.0, 2.0, 0.0, 1.0))

@@ -17,7 +17,7 @@ from ....core.recording import Recording
 from ....diagnosis import identification as gid
 from ..constants import PlantParams
 from ..testbed.plant import outputs as _outputs
-from ..testbed.plant import rhs, steady_state
+from ..testbed.plant import rhs_for, steady_state
 from .settings import _WALL, CALIBRATED, SIGNALS
 
 __all__ = ["CalibrationError", "Calibration", "calibrate", "at_cap", "LEVELS", "CAP_MARGIN"]
@@ -89,9 +89,11 @@ def _steady_near(p: PlantParams, near: np.ndarray | None) -> tuple[np.ndarray, d
         rscale = np.array([1e-3 / p.I_e * 1e3, 1e-3 / p.I_ro * 1e3, 1.0, 1.0,
                            1e-3, 1e-3, 1e-3, 1e-3, 1e-3])
 
+        f = rhs_for(p)
+
         def eqs(z: np.ndarray) -> np.ndarray:
             y = z * _SS_SCALE
-            r = np.array(rhs(0.0, y, p)) / rscale
+            r = np.array(f(0.0, y)) / rscale
             r[2] = (y[2] + p.C_lh * y[3]) / 1e-6
             return r
 

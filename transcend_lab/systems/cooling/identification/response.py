@@ -15,7 +15,7 @@ from scipy.integrate import odeint
 
 from ..constants import SENSORS, PlantParams
 from ..testbed.plant import outputs as _outputs
-from ..testbed.plant import rhs, steady_state
+from ..testbed.plant import rhs_for, steady_state
 from ..testbed.sensors import first_order_lag
 from .fault_models import FaultModel
 from .settings import _RTOL, SIGNALS
@@ -28,7 +28,7 @@ _STATE_INDEX = {"I_e": 0, "I_ro": 1}   # an inertance step rescales this flow (m
 
 
 def _odeint(y0: np.ndarray, t: np.ndarray, p: PlantParams, ramp: tuple | None) -> np.ndarray:
-    y, info = odeint(rhs, y0, t, args=(p, ramp), tfirst=True, rtol=_RTOL, atol=_ATOL,
+    y, info = odeint(rhs_for(p, ramp), y0, t, tfirst=True, rtol=_RTOL, atol=_ATOL,
                      full_output=True, mxstep=20000, mxords=2)
     if info["message"] != "Integration successful.":
         raise RuntimeError(f"plant integration failed: {info['message']}")
@@ -68,7 +68,7 @@ def plant_response(params: PlantParams, state: np.ndarray, field_name: str, valu
     """Noise-free sensor readings after one plant field starts to change at time 0.
 
     The testbed plant's right-hand side
-    (:func:`~transcend_lab.systems.cooling.testbed.plant.rhs`) integrated from
+    (:func:`~transcend_lab.systems.cooling.testbed.plant.rhs_for`) integrated from
     a steady ``state`` with the fault applied as
     :func:`~transcend_lab.systems.cooling.testbed.plant.simulate_plant` applies
     it -- a linear ramp of ``ramp`` seconds (a ramped stuck thermostat starts

@@ -47,6 +47,7 @@ Examples
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass, fields, replace
 from typing import Any
 
@@ -59,7 +60,7 @@ from ..constants import FAULT_PARAMETERS, SAMPLE_TIME, G, PlantParams, leak_area
 
 __all__ = [
     "PlantParams", "FaultEvent", "SteadyState", "STATE_NAMES", "FAULT_PARAMETERS",
-    "steady_state", "simulate_plant", "rhs", "leak_area",
+    "steady_state", "simulate_plant", "rhs", "rhs_for", "leak_area",
 ]
 
 STATE_NAMES = ("Q_e", "Q_ro", "q_top", "p2", "T_m", "T_b", "T_th", "T_r", "T_wax")
@@ -111,21 +112,105 @@ def _orifice(a: float, dp: float, rho: float) -> float:
     return a * d * math.sqrt(2.0 / rho) / (d * d + 200.0 ** 2) ** 0.25
 
 
-def _algebraic(y: np.ndarray | list[float], p: PlantParams,
-               v: dict[str, float]) -> dict[str, float]:
-    """Algebraic variables of the model at state ``y`` with field values ``v``."""
-    Q_e, Q_ro, q_top, p2, T_m, T_b, T_th, T_r, T_wax = y
-    tbar = (p.V_b * T_b + p.V_th * T_th + p.V_r * T_r) / (p.V_b + p.V_th + p.V_r)
-    V_air = p.V_air_cold - q_top - p.beta * p.V_sys * (tbar - p.T_fill)
-    V_air = max(V_air, 1e-5)
-    P_top = p.p_atm * p.V_air_cold / V_air - p.p_atm  # piezometric gauge at z=0
-    xs = v["x_stuck"]
-    if xs == xs:  # not NaN
-        x = xs
-    else:
-        x = min(max((T_wax - p.T_open) / (p.T_full - p.T_open), p.x_min), 1.0)
-    P1 = P_top + v["k_uh"] * Q_e * abs(Q_e)
-    return {"tbar": tbar, "V_air": V_air, "P_top": P_top, "x": x, "P1": P1}
+#: The fields a fault may ramp, in the order :func:`rhs_for` unpacks them.
+_RAMP_ORDER = ("k_hlo", "k_block", "k_rad", "s_pump", "s_fan", "a_leak", "a_leak_rad", "k_uh",
+               "x_stuck")
+
+
+def rhs_for(p: PlantParams, ramp: tuple | None = None) -> Callable[[float, Any], list[float]]:
+    """The right-hand side ``f(t, y)`` of the nine states for the parameters ``p``.
+
+    The model's equations (docs/cooling_model.md sections 2-4), with every
+    parameter read once into the function's closure instead of at each call:
+    LSODA evaluates the right-hand side thousands of times per run, and reading
+    the parameters then cost more than the arithmetic (the identification's
+    fits ran a quarter slower that way, measured on the testbed's scenarios).
+
+    Parameters
+    ----------
+    p : PlantParams
+        Parameters (outside the ramp).
+    ramp : (field, v0, v1, t0, t1) or None
+        One field of :data:`_RAMP_ORDER` that changes linearly from ``v0`` at
+        ``t0`` to ``v1`` at ``t1``.
+
+    Returns
+    -------
+    callable
+        ``f(t, y) -> list of 9 floats`` (SI units, degC per second).
+
+    Examples
+    --------
+    >>> p = PlantParams()
+    >>> y = steady_state(p).state
+    >>> max(abs(d) for d in rhs_for(p)(0.0, y)) < 1e-9     # a steady state
+    True
+    """
+    fixed = tuple(getattr(p, f) for f in _RAMP_ORDER)
+    if ramp is not None:
+        name, r0, r1, t0, t1 = ramp
+        if name not in _RAMP_ORDER:
+            raise ValueError(f"ramp: field {name!r} cannot be ramped")
+        j, span = _RAMP_ORDER.index(name), t1 - t0
+    rho, cp, g_z2 = p.rho, p.cp, p.rho * G * p.z_P2
+    V_b, V_th, V_r, V_tot = p.V_b, p.V_th, p.V_r, p.V_b + p.V_th + p.V_r
+    V_air_cold, bV, T_fill = p.V_air_cold, p.beta * p.V_sys, p.T_fill
+    p_atm, pV = p.p_atm, p.p_atm * p.V_air_cold
+    T_open, T_band, x_min = p.T_open, p.T_full - p.T_open, p.x_min
+    k_th_open, H0, R_pump, I_e, I_ro = p.k_th_open, p.H0, p.R_pump, p.I_e, p.I_ro
+    G_cap, P_cap, C_lh = p.G_cap, p.P_cap, p.C_lh
+    rc = rho * cp
+    V_head, V_core, wet_min = p.V_head, p.V_core, p.wet_min
+    G_nat, G_fan = p.G_rad_nat, p.G_rad0 - p.G_rad_nat
+    Qin, Gj, Gme, T_amb, Cm, Gth, tau_wax = p.Qin, p.Gj, p.Gme, p.T_amb, p.Cm, p.Gth, p.tau_wax
+    rcV_b, rcV_th, rcV_r = rc * V_b, rc * V_th, rc * V_r
+
+    def f(t: float, y: Any) -> list[float]:
+        # Python floats: arithmetic on numpy scalars costs LSODA's calls twice; min and
+        # max are written out (``b if b > a else a`` is ``max(a, b)``, NaN included)
+        Q_e, Q_ro, q_top, p2, T_m, T_b, T_th, T_r, T_wax = (
+            y.tolist() if isinstance(y, np.ndarray) else y)
+        if ramp is None:
+            k_hlo, k_block, k_rad, s, s_fan, a_leak, a_lrad, k_uh, xs = fixed
+        else:
+            v = list(fixed)
+            u = (t - t0) / span
+            u = 0.0 if 0.0 > u else u
+            v[j] = r0 + (r1 - r0) * (1.0 if 1.0 < u else u)
+            k_hlo, k_block, k_rad, s, s_fan, a_leak, a_lrad, k_uh, xs = v
+        tbar = (V_b * T_b + V_th * T_th + V_r * T_r) / V_tot
+        V_air = V_air_cold - q_top - bV * (tbar - T_fill)
+        V_air = 1e-5 if 1e-5 > V_air else V_air
+        P_top = pV / V_air - p_atm  # piezometric gauge at z=0
+        if xs == xs:  # not NaN: the thermostat is stuck
+            x = xs
+        else:
+            x = (T_wax - T_open) / T_band
+            x = x_min if x_min > x else x
+            x = 1.0 if 1.0 < x else x
+        P1 = P_top + k_uh * Q_e * abs(Q_e)
+        k_th = k_th_open / (x * x)
+        H = s * s * H0 - s * R_pump * Q_e
+        dQ_e = (p2 + H - (k_hlo + k_block + k_th) * Q_e * abs(Q_e) - P1) / I_e
+        dQ_ro = (P_top - p2 - k_rad * Q_ro * abs(Q_ro)) / I_ro
+        f_cap = G_cap * (0.0 if 0.0 > P_top - P_cap else P_top - P_cap)
+        f_lrad = 0.0 if a_lrad <= 0.0 else _orifice(a_lrad, P_top, rho)
+        f_leak = 0.0 if a_leak <= 0.0 else _orifice(a_leak, p2 - g_z2, rho)
+        dq_top = Q_e - Q_ro - f_cap - f_lrad
+        dp2 = (Q_ro - Q_e - f_leak) / C_lh
+        Qp = Q_e if Q_e > 0.0 else 0.0
+        wet = 1.0 - (V_air - V_head) / V_core
+        wet = wet_min if wet_min > wet else wet
+        wet = 1.0 if 1.0 < wet else wet
+        G_rad = (G_nat + G_fan * s_fan) * wet
+        dT_m = (Qin - Gj * (T_m - T_b) - Gme * (T_m - T_amb)) / Cm
+        dT_b = (Gj * (T_m - T_b) + rc * Qp * (T_r - T_b)) / rcV_b
+        dT_th = (rc * Qp * (T_b - T_th) - Gth * (T_th - T_amb)) / rcV_th
+        dT_r = (rc * Qp * (T_th - T_r) - G_rad * (T_r - T_amb)) / rcV_r
+        dT_wax = (T_b - T_wax) / tau_wax
+        return [dQ_e, dQ_ro, dq_top, dp2, dT_m, dT_b, dT_th, dT_r, dT_wax]
+
+    return f
 
 
 def rhs(t: float, y: np.ndarray, p: PlantParams, ramp: tuple | None = None) -> list[float]:
@@ -145,41 +230,13 @@ def rhs(t: float, y: np.ndarray, p: PlantParams, ramp: tuple | None = None) -> l
     Returns
     -------
     list of 9 floats
+
+    Notes
+    -----
+    ``rhs(t, y, p, ramp)`` is ``rhs_for(p, ramp)(t, y)``; an integrator that calls
+    it many times with the same parameters should take :func:`rhs_for` once.
     """
-    # Python floats: arithmetic on numpy scalars costs LSODA's thousands of calls twice
-    y = y.tolist() if isinstance(y, np.ndarray) else y
-    # the parameters a ramp may move, at their value at time t
-    v = {f: getattr(p, f) for f in _RAMPABLE}
-    if ramp is not None:
-        name, v0, v1, t0, t1 = ramp
-        if name not in v:  # pragma: no cover - guarded by simulate_plant
-            raise ValueError(f"ramp: field {name!r} cannot be ramped")
-        v[name] = v0 + (v1 - v0) * min(max((t - t0) / (t1 - t0), 0.0), 1.0)
-    rho, cp = p.rho, p.cp
-    k_hlo, k_block, k_rad, s, s_fan = v["k_hlo"], v["k_block"], v["k_rad"], v["s_pump"], v["s_fan"]
-    a_leak, a_lrad = v["a_leak"], v["a_leak_rad"]
-    Q_e, Q_ro, q_top, p2, T_m, T_b, T_th, T_r, T_wax = y
-    a = _algebraic(y, p, v)
-    x, P1, P_top, V_air = a["x"], a["P1"], a["P_top"], a["V_air"]
-    k_th = p.k_th_open / (x * x)
-    H = s * s * p.H0 - s * p.R_pump * Q_e
-    dQ_e = (p2 + H - (k_hlo + k_block + k_th) * Q_e * abs(Q_e) - P1) / p.I_e
-    dQ_ro = (P_top - p2 - k_rad * Q_ro * abs(Q_ro)) / p.I_ro
-    f_cap = p.G_cap * max(P_top - p.P_cap, 0.0)
-    f_lrad = _orifice(a_lrad, P_top, rho)
-    f_leak = _orifice(a_leak, p2 - rho * G * p.z_P2, rho)
-    dq_top = Q_e - Q_ro - f_cap - f_lrad
-    dp2 = (Q_ro - Q_e - f_leak) / p.C_lh
-    rc = rho * cp
-    Qp = Q_e if Q_e > 0.0 else 0.0
-    wet = min(max(1.0 - (V_air - p.V_head) / p.V_core, p.wet_min), 1.0)
-    G_rad = (p.G_rad_nat + (p.G_rad0 - p.G_rad_nat) * s_fan) * wet
-    dT_m = (p.Qin - p.Gj * (T_m - T_b) - p.Gme * (T_m - p.T_amb)) / p.Cm
-    dT_b = (p.Gj * (T_m - T_b) + rc * Qp * (T_r - T_b)) / (rc * p.V_b)
-    dT_th = (rc * Qp * (T_b - T_th) - p.Gth * (T_th - p.T_amb)) / (rc * p.V_th)
-    dT_r = (rc * Qp * (T_th - T_r) - G_rad * (T_r - p.T_amb)) / (rc * p.V_r)
-    dT_wax = (T_b - T_wax) / p.tau_wax
-    return [dQ_e, dQ_ro, dq_top, dp2, dT_m, dT_b, dT_th, dT_r, dT_wax]
+    return rhs_for(p, ramp)(t, y)
 
 
 def outputs(y: np.ndarray, p: PlantParams) -> dict[str, np.ndarray]:
@@ -217,9 +274,11 @@ def _solve_steady(p: PlantParams, inventory: float, z0: np.ndarray) -> np.ndarra
     rscale = np.array([1e-3 / p.I_e * 1e3, 1e-3 / p.I_ro * 1e3, 1.0, 1.0,
                        1e-3, 1e-3, 1e-3, 1e-3, 1e-3])
 
+    f = rhs_for(p)
+
     def eqs(z: np.ndarray) -> np.ndarray:
         y = z * _SCALE
-        r = np.array(rhs(0.0, y, p)) / rscale
+        r = np.array(f(0.0, y)) / rscale
         r[2] = (y[2] + p.C_lh * y[3] - inventory) / 1e-6  # inventory instead of dq_top
         return r
 
@@ -356,8 +415,7 @@ def steady_state(p: PlantParams | None = None, inventory: float = 0.0) -> Steady
     return SteadyState(state=y, outputs=o)
 
 
-_RAMPABLE = {"a_leak", "a_leak_rad", "k_rad", "k_hlo", "k_block", "s_pump", "s_fan", "k_uh",
-             "x_stuck"}
+_RAMPABLE = set(_RAMP_ORDER)
 _INERTIA = {"I_e": 0, "I_ro": 1}
 
 
@@ -435,8 +493,8 @@ def simulate_plant(p: PlantParams, events: tuple[FaultEvent, ...], duration: flo
             te = tgrid[mask]
             te_all = np.append(te, tb) if (len(te) == 0 or te[-1] < tb - 1e-12) else te
             te_all = np.clip(te_all, t, tb)
-            sol = solve_ivp(rhs, (t, tb), y, method="LSODA", t_eval=te_all,
-                            args=(params, ramp_spec), rtol=rtol, atol=atol_v)
+            sol = solve_ivp(rhs_for(params, ramp_spec), (t, tb), y, method="LSODA",
+                            t_eval=te_all, rtol=rtol, atol=atol_v)
             if not sol.success:  # pragma: no cover
                 raise RuntimeError(f"integration failed at t={t}: {sol.message}")
             k = len(te)
@@ -451,7 +509,7 @@ def simulate_plant(p: PlantParams, events: tuple[FaultEvent, ...], duration: flo
             if e.ramp > 0:
                 v0 = getattr(params, e.field)
                 if e.field == "x_stuck" and v0 != v0:  # regulating: jam from the current x
-                    v0 = _algebraic(y, params, {"k_uh": params.k_uh, "x_stuck": v0})["x"]
+                    v0 = float(outputs(y, params)["x"])
                 ramp_spec = (e.field, v0, e.value, e.time, e.time + e.ramp)
             else:
                 old = getattr(params, e.field)
