@@ -7,7 +7,9 @@ JSON sidecar through ``testbed.simulate(...).to_csv`` -- the files
 from the path with the default cooling model.  Measured per recording (best of
 ``repeat`` runs, wall clock):
 
-* the whole ``transcend_lab.diagnose(path)``;
+* the whole ``transcend_lab.diagnose(path, identify=False)``: the isolation
+  pipeline of the paper (fault identification, on by default in the command, has
+  its own benchmark, ``bench_identification``: about 1 to 4.5 s per recording);
 * its stages, run one after the other as ``pipeline.diagnose_recording`` does:
   ``read`` (CSV + sidecar, validation), ``model`` (``cooling_model()``, the
   bond graph to the temporal causal graph), ``config`` (the monitor
@@ -128,13 +130,14 @@ def run(quick: bool, out_dir: Path) -> dict:
     recorded = sum(p["recorded_s"] for p in per.values())
     wall = sum(p["wall_s"] for p in per.values())
     rows = [
-        {"benchmark": "pipeline", "metric": f"diagnose, slowest 120 s recording ({worst}): "
-                                            "recorded s per wall s",
+        {"benchmark": "pipeline", "metric": f"diagnose without identification, slowest 120 s "
+                                            f"recording ({worst}): recorded s per wall s",
          "value": min(ratios), "target": f">= {TARGET:g}", "met": min(ratios) >= TARGET},
-        {"benchmark": "pipeline", "metric": f"diagnose, all {len(per)} recordings: "
-                                            "recorded s per wall s",
+        {"benchmark": "pipeline", "metric": f"diagnose without identification, all {len(per)} "
+                                            "recordings: recorded s per wall s",
          "value": recorded / wall, "target": f">= {TARGET:g}", "met": recorded / wall >= TARGET},
-        {"benchmark": "pipeline", "metric": "diagnose, mean wall time per 120 s recording [ms]",
+        {"benchmark": "pipeline",
+         "metric": "diagnose without identification, mean wall time per 120 s recording [ms]",
          "value": 1e3 * wall / len(per), "target": None, "met": None},
     ]
     rows += [{"benchmark": "pipeline", "metric": f"share of stage '{s}' [%]",

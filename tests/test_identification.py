@@ -509,7 +509,8 @@ def test_a_jammed_thermostat_on_its_exact_plant_is_fitted_to_the_noise():
 
 
 def test_a_small_leak_is_fitted_to_the_bottom_of_its_valley():
-    """The shipped small leak (1.5 mm ball valve), noise seed 1, at the default 50 Hz.  The
+    """The testbed's small-leak scenario (1.5 mm ball valve; the shipped recording is its
+    noise seed 0), here with noise seed 1, at the default 50 Hz.  The
     leak's fit starts far from its minimum (chi2 12 477) and used to end on its way down when
     its budget of 30 simulations ran out: 1.74 mm with the atmospheric pressure 9 % high,
     chi2 1136, where the true size leaves 861 on the same window."""

@@ -366,7 +366,7 @@ def diagnose_recording(recording: Recording | str | os.PathLike[str] | pd.DataFr
     identify : bool, default True
         Fit every final candidate's fault parameter to the recording after
         refinement (:func:`identify_candidates`; ``result.identification``,
-        docs/identification.md); about a second per recording.  If the cooling
+        docs/identification.md); one to a few seconds per recording.  If the cooling
         model cannot be calibrated to the recording's nominal levels (its plant is
         too far from the model's), a RuntimeWarning says so and
         ``result.identification`` stays empty: the diagnosis is kept.

@@ -6,12 +6,14 @@ each one quantitatively (docs/identification.md):
 
 1. **Calibration** (:func:`calibrate`).  The recording's plant is not the
    model's.  From the nominal window it takes what that window can tell: the
-   four steady readings and their noise sigmas.  The model's air-pocket volume
-   ``V_air_cold`` is solved so that its steady pressure level matches the mean
-   of P1 and P2, and the thermostat's ``T_open`` so that its steady T2
-   matches; predictions are the measured nominal values plus the model's
-   *deviation* from its own steady state, so the remaining level offsets
-   (P2 - P1, T1 - T2) drop out.
+   four steady readings and their noise sigmas.  Four model fields
+   (:data:`~.settings.CALIBRATED`) are solved so that the model's steady state
+   matches three levels: the air-pocket volume ``V_air_cold`` the mean of P1
+   and P2, the thermostat's ``T_open`` T2, and the radiator's ``G_rad0`` with
+   the thermostat's ``k_th_open`` the difference T2 - T1 (a flow meter), each
+   within its prior spread; predictions are the measured nominal values plus
+   the model's *deviation* from its own steady state, so the remaining level
+   offsets (P2 - P1, T1 - T2) drop out.
 2. **Simulation** of the candidate: the testbed plant
    (:func:`~transcend_lab.systems.cooling.testbed.plant.simulate_plant`) from the
    calibrated steady state, the fault applied as the testbed applies it

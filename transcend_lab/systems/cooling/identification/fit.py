@@ -32,6 +32,7 @@ from .settings import (
     CLOSING_GAIN,
     CLOSING_GRID,
     CLOSING_MIN_OPEN,
+    FIT_SIMS,
     FTOL,
     MODEL_UNCERTAINTY,
     SIGNALS,
@@ -498,7 +499,7 @@ def start_under(cal: Calibration, fm: FaultModel, data: _Data, start: CandidateS
     return CandidateStart(prob, start.start, float(r @ r))
 
 
-def candidate_fit(cal: Calibration, fm: FaultModel, data: _Data, *, sims: int | None = 30,
+def candidate_fit(cal: Calibration, fm: FaultModel, data: _Data, *, sims: int | None = FIT_SIMS,
                   max_nfev: int = 60, start: CandidateStart | None = None,
                   closing: bool = True) -> CandidateFit:
     """Least squares of one candidate: a starting search, then a trust-region fit.
@@ -509,8 +510,9 @@ def candidate_fit(cal: Calibration, fm: FaultModel, data: _Data, *, sims: int | 
         The calibrated model, the candidate and the fitted window.
     sims : int or None
         Plant simulations the trust-region fit may run after the start (its
-        Jacobians included; a change of onset needs none); 0 keeps the start,
-        with its Jacobian; None: no limit.
+        Jacobians included; a change of onset needs none; default
+        :data:`~.settings.FIT_SIMS`, what :func:`identify` uses); 0 keeps the
+        start, with its Jacobian; None: no limit.
 
     start : CandidateStart, optional
         The starting search already done (:func:`candidate_start`, same
@@ -533,7 +535,7 @@ def candidate_fit(cal: Calibration, fm: FaultModel, data: _Data, *, sims: int | 
     return cf
 
 
-def with_closing(cal: Calibration, data: _Data, cf: CandidateFit, *, sims: int | None = 30,
+def with_closing(cal: Calibration, data: _Data, cf: CandidateFit, *, sims: int | None = FIT_SIMS,
                  max_nfev: int = 60) -> CandidateFit:
     """``cf``, or the same leak fitted as closing again, whichever has the lower AIC.
 

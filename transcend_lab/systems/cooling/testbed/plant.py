@@ -123,8 +123,8 @@ def rhs_for(p: PlantParams, ramp: tuple | None = None) -> Callable[[float, Any],
     The model's equations (docs/cooling_model.md sections 2-4), with every
     parameter read once into the function's closure instead of at each call:
     LSODA evaluates the right-hand side thousands of times per run, and reading
-    the parameters then cost more than the arithmetic (the identification's
-    fits ran a quarter slower that way, measured on the testbed's scenarios).
+    the parameters at every call cost more than the arithmetic (identification
+    took 1.4 times as long that way, measured on the testbed's scenarios).
 
     Parameters
     ----------
