@@ -560,3 +560,41 @@ def test_the_onset_grid_costs_equal_one_interpolation_per_onset(monkeypatch):
     monkeypatch.setattr(cfit, "_interleave", lambda *a: 1)
     for g, f in zip((whole, local), fast, strict=True):
         np.testing.assert_allclose(f, prob.onset_costs(0.6, 0.5, g), rtol=1e-10)
+
+
+def _coloured(scenario: str, phi: float, seed: int) -> tl.Recording:
+    """The scenario's noise-free readings plus AR(1) noise of the testbed's variance."""
+    from scipy.signal import lfilter
+
+    clean = tl.testbed.simulate(scenario, seed=seed, noise_scale=0.0)
+    f = clean.frame.copy()
+    rng = np.random.default_rng(seed)
+    for s, sd in {"T1": 0.1, "T2": 0.1, "P1": 0.3, "P2": 0.3}.items():
+        e = rng.standard_normal(len(f))
+        f[s] = f[s] + sd * lfilter([np.sqrt(1 - phi ** 2)], [1, -phi], e)
+    return tl.Recording.from_frame(f, sample_time=clean.sample_time,
+                                nominal_window=clean.nominal_window, origin=scenario)
+
+
+def test_white_noise_keeps_the_block_weights_of_independent_samples():
+    """The coloured-noise factor stays off for the testbed's white noise (so a white
+    recording is fitted as before) and is about 4 for AR(1) noise of coefficient 0.8."""
+    from transcend_lab.systems.cooling.identification.calibration import calibrate
+
+    for seed in range(3):
+        assert set(calibrate(tl.testbed.simulate("large_leak", seed=seed)).colour.values()) == {1.0}
+    colour = calibrate(_coloured("large_leak", 0.8, 0)).colour
+    assert all(3.0 < c < 6.0 for c in colour.values()), colour
+
+
+@pytest.mark.parametrize("phi", [0.8, 0.95])
+def test_coloured_noise_does_not_reject_the_true_fault(phi):
+    """With AR(1) sensor noise the block means vary by more than sigma / sqrt(n); without
+    the factor the 8 mm leak was rejected at 3.7 to 10 sigma RMS."""
+    rec = _coloured("large_leak", phi, 0)
+    res = diagnose_recording(rec).result
+    top = res.identification[0]
+    assert top["fault"] == "Rleak-" and not top["rejected"], top["reason"]
+    assert max(top["rms_sigma"].values()) < 2.5
+    assert top["diameter_mm"] == pytest.approx(8.0, rel=0.05)
+    assert top["interval"][0] <= top["estimate"] <= top["interval"][1]

@@ -18,7 +18,7 @@ from ....diagnosis import identification as gid
 from ..constants import PlantParams
 from ..testbed.plant import outputs as _outputs
 from ..testbed.plant import rhs_for, steady_state
-from .settings import _WALL, CALIBRATED, SIGNALS
+from .settings import _WALL, BLOCK, CALIBRATED, COLOURED_NOISE, SIGNALS
 
 __all__ = ["CalibrationError", "Calibration", "calibrate", "at_cap", "LEVELS", "CAP_MARGIN"]
 
@@ -55,6 +55,9 @@ class Calibration:
         The model's pressure cap relieves at the operating pressure (:func:`at_cap`):
         any rise of the top-tank pressure vents coolant.  False: the cap's setting
         lies above the operating pressure.
+    colour : dict
+        Per signal, the factor on ``sigma / sqrt(n)`` for the noise of an n-sample
+        block mean (:func:`block_noise_factor`; 1 or absent: white noise).
     """
 
     params: PlantParams
@@ -66,6 +69,7 @@ class Calibration:
     window: tuple[float, float]
     tolerance: np.ndarray = field(default_factory=lambda: np.ones(3))
     at_cap: bool = False
+    colour: dict[str, float] = field(default_factory=dict)
 
     @property
     def calibrated(self) -> dict[str, float]:
@@ -184,21 +188,77 @@ def _solve_levels(base: PlantParams, target: np.ndarray, tol: np.ndarray,
     return p, y, o
 
 
+def block_noise_factor(y: np.ndarray, sigma: float, keep: np.ndarray, k: int) -> float:
+    """How much more the means of ``k``-sample blocks vary than white noise allows.
+
+    The standard deviation of the block means (blocks without a spike) around
+    the window's least-squares line (a slow drift is not noise; ``n - 2``
+    degrees of freedom), divided by ``sigma / sqrt(k)``, the noise of a block
+    mean of ``k`` independent samples of sigma ``sigma``.  About 1 for white
+    noise; for noise correlated from sample to sample the block means' spread
+    rises and the first-difference ``sigma`` falls: an AR(1) noise with
+    coefficient 0.8 gives about 4 for 5-sample blocks.
+
+    Parameters
+    ----------
+    y : array
+        Samples of the nominal window.
+    sigma : float
+        Their per-sample sigma (first differences), > 0.
+    keep : bool array
+        Not a spike.
+    k : int
+        Samples per block.
+
+    Returns
+    -------
+    float
+        The factor; 1.0 for blocks of one sample or fewer than 12 blocks without a spike.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from scipy.signal import lfilter
+    >>> e = np.random.default_rng(0).standard_normal(4000)
+    >>> ok = np.ones(4000, bool)
+    >>> round(block_noise_factor(e, 1.0, ok, 5), 1)                        # white
+    1.0
+    >>> ar = lfilter([0.6], [1, -0.8], e)                # AR(1), marginal sigma 1
+    >>> sd = float(np.sqrt(np.mean(np.diff(ar) ** 2) / 2))
+    >>> round(block_noise_factor(ar, sd, ok, 5), 1)
+    4.2
+    """
+    nb = y.size // k if k > 1 else 0
+    if nb < 11:
+        return 1.0
+    yy = np.asarray(y[:nb * k], float).reshape(nb, k)
+    full = np.asarray(keep[:nb * k], bool).reshape(nb, k).all(axis=1)
+    if full.sum() < 12:
+        return 1.0
+    i = np.flatnonzero(full).astype(float)
+    m = yy.mean(axis=1)[full]
+    r = m - np.polyval(np.polyfit(i, m, 1), i)      # around the window's straight line
+    return float(math.sqrt(float(r @ r) / (r.size - 2)) * math.sqrt(k) / sigma)
+
+
 def _nominal(recording: Recording, sigma: dict[str, float] | None = None
-             ) -> tuple[dict[str, float], dict[str, float], int]:
+             ) -> tuple[dict[str, float], dict[str, float], int, dict[str, float]]:
     """Steady level and per-sample noise sigma of each signal in the nominal window.
 
     The level is the mean of the window without its spikes; if the two halves
     of the window differ by more than six standard errors on some signal (a
     start-up transient), only the later half is used.  Sigma comes from the
     first differences (:func:`~transcend_lab.diagnosis.identification.noise_sigma`)
-    unless given.  Returns the levels, the sigmas and the samples averaged.
+    unless given.  Returns the levels, the sigmas, the samples averaged and
+    the coloured-noise factors of the fit's blocks (:func:`block_noise_factor`,
+    kept where above :data:`COLOURED_NOISE`, else 1; 1 for a given sigma).
     """
     t = recording.time
     a, b = recording.nominal_window
     m = (t >= a - 1e-9) & (t <= b + 1e-9)
     late = t[m] >= 0.5 * (a + b)
-    ys, sg, keep = {}, {}, {}
+    ys, sg, keep, colour = {}, {}, {}, {}
+    k = max(1, int(round(BLOCK / recording.sample_time)))
     for s in SIGNALS:
         y = recording.frame[s].to_numpy(dtype=float)[m]
         given = None if sigma is None else sigma.get(s)
@@ -209,16 +269,18 @@ def _nominal(recording: Recording, sigma: dict[str, float] | None = None
         else:
             sg[s] = gid.noise_sigma(y, name=s)
         ys[s], keep[s] = y, ~gid.outlier_mask(y, sg[s])
+        f = 1.0 if given is not None else block_noise_factor(y, sg[s], keep[s], k)
+        colour[s] = f if f > COLOURED_NOISE else 1.0
     unsteady = False
     for s in SIGNALS:
         e, l_ = ys[s][keep[s] & ~late], ys[s][keep[s] & late]
         if e.size and l_.size:
-            se = sg[s] * math.sqrt(1.0 / e.size + 1.0 / l_.size)
+            se = sg[s] * colour[s] * math.sqrt(1.0 / e.size + 1.0 / l_.size)
             unsteady |= abs(float(e.mean()) - float(l_.mean())) > 6.0 * se
     use = late if unsteady else np.ones_like(late)
     mean = {s: float(np.mean(ys[s][keep[s] & use])) if (keep[s] & use).any()
             else float(np.median(ys[s])) for s in SIGNALS}
-    return mean, sg, int(use.sum())
+    return mean, sg, int(use.sum()), colour
 
 
 #: Margin [Pa] kept between the calibrated top-tank pressure and the cap's relief setting.
@@ -300,13 +362,15 @@ def calibrate(recording: Recording, params: PlantParams | None = None,
     """Calibrate the model's operating point on the recording's nominal window.
 
     The nominal window tells the four steady readings and their noise, not the
-    flows or the plant's coefficients.  Two fields are solved from it
-    (:data:`CALIBRATED`): the cold air volume of the top tank, which sets the
-    pressure level of the whole loop (and the air pocket's compliance at that
-    level, ``V_air / P_top`` with ``V_air = p_atm V_air_cold / P_top``), to the
-    mean of P1 and P2; and the thermostat's start-to-open temperature (with
-    ``T_full`` moved along), which sets the regulated coolant temperature, to
-    T2.  Everything else is model error (docs/identification.md section 3).
+    flows or the plant's coefficients.  Four fields are solved from it
+    (:data:`CALIBRATED`), within their prior spreads: the cold air volume of the
+    top tank, which sets the pressure level of the whole loop (and the air
+    pocket's compliance at that level, ``V_air / P_top`` with
+    ``V_air = p_atm V_air_cold / P_top``), to the mean of P1 and P2; the
+    thermostat's start-to-open temperature (with ``T_full`` moved along), which
+    sets the regulated coolant temperature, to T2; and the radiator's
+    conductance with the open thermostat's resistance to T2 - T1, a flow meter.
+    Everything else is model error (docs/identification.md section 3).
 
     Parameters
     ----------
@@ -342,11 +406,12 @@ def calibrate(recording: Recording, params: PlantParams | None = None,
     base = PlantParams() if params is None else params
     if not isinstance(base, PlantParams):
         raise TypeError(f"params: expected PlantParams, got {type(base).__name__}")
-    mean, sigma, n = _nominal(recording, sigma)
+    mean, sigma, n, colour = _nominal(recording, sigma)
     target = _level_vector(mean)
     src = str(recording.meta.get("origin") or recording.meta.get("path") or "recording")
-    p, y, o = _solve_levels(base, target, _level_tolerance(sigma, n), src)
+    # the levels' standard errors: a coloured noise averages out more slowly
+    tol = _level_tolerance({s: sigma[s] * colour[s] for s in SIGNALS}, n)
+    p, y, o = _solve_levels(base, target, tol, src)
     p, y = _cap_closed(p, y)
     return Calibration(p, y, mean, sigma, {s: float(o[s]) for s in SIGNALS}, float(o["x"]),
-                       tuple(map(float, recording.nominal_window)),
-                       _level_tolerance(sigma, n))
+                       tuple(map(float, recording.nominal_window)), tol, colour=colour)

@@ -14,7 +14,7 @@ __all__ = ["SIGNALS", "WINDOW", "MIN_POST_ALARM", "DRAWS", "MODEL_UNCERTAINTY",
            "START_RAMPS", "START_LEAK_RAMPS", "CLOSING_MIN_OPEN", "CLOSING_FIT_SIMS",
            "CLOSING_GRID", "CLOSING_BEFORE", "CLOSING_GAIN", "START_GAUGES", "FIT_SIMS",
            "RELATIVE_REJECT",
-           "FTOL", "BLOCK"]
+           "FTOL", "BLOCK", "COLOURED_NOISE"]
 
 
 #: The measured signals, in the order of the residual blocks.
@@ -66,6 +66,14 @@ RELATIVE_REJECT: float = 25.0
 #: Relative change of the cost at which a fit stops: 0.1 % of chi2, far below the AIC
 #: differences that rank candidates.
 FTOL: float = 1e-3
+#: Coloured noise.  The fit weighs each block mean by the per-sample sigma / sqrt(n), as if
+#: a block's samples were independent; a logger's anti-alias filter or a slow sensor makes
+#: neighbouring samples correlated, the block means then vary by more, and the true fault
+#: would be rejected for noise.  Where the nominal window's block means vary by more than
+#: this factor times what white noise of the per-sample sigma allows, the factor measured
+#: there is applied (docs/identification.md section 2).  White noise gives 1.00 +- 0.08 on
+#: the testbed's 80-block windows (at most 1.18 in 280).
+COLOURED_NOISE: float = 1.3
 #: Length [s] of the blocks whose means the fit compares: longer than one period of the
 #: loop's 14.6 Hz water-hammer mode (68 ms), whose frequency and damping the model knows
 #: only roughly, so the fit weighs the flow and pressure transients, not the ringing.

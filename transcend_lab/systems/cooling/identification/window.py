@@ -35,7 +35,7 @@ class _Data:
     starts: np.ndarray            # first sample of each block
     count: np.ndarray             # (signals, blocks) samples kept per block
     ybar: np.ndarray              # (signals, blocks) block means of the kept samples
-    weight: np.ndarray            # (signals, blocks) sqrt(count) / sigma
+    weight: np.ndarray            # (signals, blocks) sqrt(count) / (sigma colour)
 
     def block_means(self, pred: np.ndarray) -> np.ndarray:
         """Means of ``pred`` (signals, samples) over the kept samples of each block."""
@@ -144,6 +144,8 @@ def _data(recording: Recording, cal: Calibration, onset: tuple[float, float],
     starts = np.arange(0, y.shape[1], k)
     count = np.add.reduceat(keep.astype(float), starts, axis=1)
     ybar = np.add.reduceat(np.where(keep, y, 0.0), starts, axis=1) / np.maximum(count, 1)
-    weight = np.sqrt(count) / sig[:, None]
+    # a block mean's noise: sigma / sqrt(n), times the coloured-noise factor
+    colour = np.array([cal.colour.get(s, 1.0) for s in SIGNALS])
+    weight = np.sqrt(count) / (sig * colour)[:, None]
     return _Data(t[m], y, keep, np.array([cal.nominal[s] for s in SIGNALS]), sig, onset, win,
                  recording.sample_time / _SUB, starts, count, ybar, weight)
