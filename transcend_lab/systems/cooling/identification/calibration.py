@@ -188,6 +188,11 @@ def _solve_levels(base: PlantParams, target: np.ndarray, tol: np.ndarray,
     return p, y, o
 
 
+def block_samples(sample_time: float) -> int:
+    """Samples in one of the fit's blocks of :data:`BLOCK` seconds (at least one)."""
+    return max(1, int(round(BLOCK / sample_time)))
+
+
 def block_noise_factor(y: np.ndarray, sigma: float, keep: np.ndarray, k: int) -> float:
     """How much more the means of ``k``-sample blocks vary than white noise allows.
 
@@ -229,8 +234,6 @@ def block_noise_factor(y: np.ndarray, sigma: float, keep: np.ndarray, k: int) ->
     4.2
     """
     nb = y.size // k if k > 1 else 0
-    if nb < 11:
-        return 1.0
     yy = np.asarray(y[:nb * k], float).reshape(nb, k)
     full = np.asarray(keep[:nb * k], bool).reshape(nb, k).all(axis=1)
     if full.sum() < 12:
@@ -258,7 +261,7 @@ def _nominal(recording: Recording, sigma: dict[str, float] | None = None
     m = (t >= a - 1e-9) & (t <= b + 1e-9)
     late = t[m] >= 0.5 * (a + b)
     ys, sg, keep, colour = {}, {}, {}, {}
-    k = max(1, int(round(BLOCK / recording.sample_time)))
+    k = block_samples(recording.sample_time)
     for s in SIGNALS:
         y = recording.frame[s].to_numpy(dtype=float)[m]
         given = None if sigma is None else sigma.get(s)

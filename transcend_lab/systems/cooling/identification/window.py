@@ -16,8 +16,8 @@ import numpy as np
 
 from ....core.recording import Recording
 from ....diagnosis import identification as gid
-from .calibration import Calibration
-from .settings import _SUB, BLOCK, MIN_POST_ALARM, SIGNALS
+from .calibration import Calibration, block_samples
+from .settings import _SUB, MIN_POST_ALARM, SIGNALS
 
 
 @dataclass(frozen=True)
@@ -140,8 +140,7 @@ def _data(recording: Recording, cal: Calibration, onset: tuple[float, float],
     y = np.array([recording.frame[s].to_numpy(dtype=float)[m] for s in SIGNALS])
     sig = np.array([cal.sigma[s] for s in SIGNALS])
     keep = np.array([~gid.outlier_mask(y[i], sig[i]) for i in range(len(SIGNALS))])
-    k = max(1, int(round(BLOCK / recording.sample_time)))
-    starts = np.arange(0, y.shape[1], k)
+    starts = np.arange(0, y.shape[1], block_samples(recording.sample_time))
     count = np.add.reduceat(keep.astype(float), starts, axis=1)
     ybar = np.add.reduceat(np.where(keep, y, 0.0), starts, axis=1) / np.maximum(count, 1)
     # a block mean's noise: sigma / sqrt(n), times the coloured-noise factor
