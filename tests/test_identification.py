@@ -598,3 +598,42 @@ def test_coloured_noise_does_not_reject_the_true_fault(phi):
     assert max(top["rms_sigma"].values()) < 2.5
     assert top["diameter_mm"] == pytest.approx(8.0, rel=0.05)
     assert top["interval"][0] <= top["estimate"] <= top["interval"][1]
+
+
+def _pulsating(scenario: str, amplitude: float, seed: int = 0) -> tl.Recording:
+    """The testbed's recording with the engine's firing pulsation on both pressures.
+
+    Eight cylinders at 800 rpm fire at 53.3 Hz, which 50 Hz sampling aliases to 3.3 Hz:
+    too slow for the 0.1 s blocks to average, and it delays the monitor's alarms."""
+    rec = tl.testbed.simulate(scenario, seed=seed)
+    f = rec.frame.copy()
+    rng = np.random.default_rng(seed)
+    for s in ("P1", "P2"):
+        f[s] = f[s] + amplitude * np.sin(2 * np.pi * 8 * 800 / 120 * f["time"]
+                                         + rng.uniform(0, 2 * np.pi))
+    return tl.Recording.from_frame(f, sample_time=rec.sample_time,
+                                nominal_window=rec.nominal_window, origin=scenario)
+
+
+def test_a_late_alarm_is_fitted_again_from_the_nominal_window():
+    """A failed fan under 1 kPa of pulsation alarms 8 s after the fan began to stop; held
+    at the GLR's onset range (from 15.1 s) the best fit left 3.6 sigma RMS on T1 and every
+    candidate was rejected.  Fitted again from the nominal window's end, the fan is
+    accepted with its onset near the true 10 s (a 3 s spin-down)."""
+    rec = _pulsating("fan_failure", 1.0)
+    run = diagnose_recording(rec)
+    top = run.result.identification[0]
+    assert run.result.detected_at > 15.0
+    assert top["fault"] == "Grad-" and not top["rejected"], top["reason"]
+    assert top["window"][0] == pytest.approx(rec.nominal_window[1])
+    assert 9.0 < top["onset"] < 13.0
+    assert max(top["rms_sigma"].values()) < 2.0
+    assert all(e["window"] == top["window"] for e in run.result.identification
+               if e["score"] is not None)
+
+
+def test_pulsation_keeps_the_large_leak_first():
+    """The pulsation is coloured noise to the fit: the large leak stays accepted, first."""
+    top = diagnose_recording(_pulsating("large_leak", 1.0)).result.identification[0]
+    assert top["fault"] == "Rleak-" and not top["rejected"], top["reason"]
+    assert top["diameter_mm"] == pytest.approx(8.0, rel=0.05)

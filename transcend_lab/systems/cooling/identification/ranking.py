@@ -6,13 +6,15 @@ can take (those hopeless next to the best start are rejected without a fit),
 tries the leaks among them as closing again inside the window, adds the
 model-error part of the intervals, scores them by AIC, rejects those whose
 residuals noise and model error cannot explain and ranks the rest
-(docs/identification.md sections 3 to 6).
+(docs/identification.md sections 3 to 6).  A best entry rejected with its onset
+held at the start of its range is fitted again from the nominal window's end
+(section 2).
 """
 
 from __future__ import annotations
 
 import math
-from typing import Any
+from typing import Any, NamedTuple
 
 import numpy as np
 
@@ -32,6 +34,7 @@ from .fit import (
 )
 from .model_error import _ensemble, _model_error
 from .settings import (
+    BLOCK,
     DRAWS,
     FIT_SIMS,
     MIN_POST_ALARM,
@@ -164,7 +167,10 @@ def identify(recording: Recording, result: Any, *, trace: Any = None,
         The symbol trace: the step length, and the GLR's estimate of when the
         first alarm's shift began, which can move the onset's range before the
         alarm (docs/identification.md section 2).  Without it the step is taken
-        from the history and the range starts one step before the alarm.
+        from the history and the range starts one step before the alarm.  Where
+        the best entry is rejected with its onset at the range's start, every
+        candidate is fitted again from the nominal window's end, and that
+        ranking is returned if its best entry is accepted.
     params : PlantParams, optional
         The model's parameters before calibration (default nominal).
     window : float
@@ -219,7 +225,42 @@ def identify(recording: Recording, result: Any, *, trace: Any = None,
     onset, win, _ = _window(recording, result, trace, float(window))
     base = PlantParams() if params is None else params
     cal = calibrate(recording, params, sigma)
-    data = _data(recording, cal, onset, win)
+    fit = _Settings(base, model_uncertainty, level, draws, seed)
+    ranked = _ranked(cal, result, _data(recording, cal, onset, win), fit)
+    early = float(recording.nominal_window[1])
+    if _onset_too_late(ranked, onset, early):
+        # the best explanation is rejected with its onset at the start of its range: that
+        # start is the GLR's estimate, not physics; the data only say no fault before the
+        # nominal window's end, so fit again from there (docs/identification.md section 2)
+        wide = _ranked(cal, result, _data(recording, cal, (early, onset[1]), (early, win[1])),
+                       fit)
+        if not wide[0]["rejected"]:
+            ranked = wide
+    return ranked
+
+
+def _onset_too_late(ranked: list[dict[str, Any]], onset: tuple[float, float],
+                    early: float) -> bool:
+    """Whether the best entry is rejected with its onset held at the start of its range."""
+    if not ranked or not ranked[0]["rejected"] or ranked[0].get("onset") is None:
+        return False
+    return onset[0] > early + BLOCK and float(ranked[0]["onset"]) < onset[0] + BLOCK
+
+
+class _Settings(NamedTuple):
+    """:func:`identify`'s arguments that every window's fit shares."""
+
+    base: PlantParams
+    model_uncertainty: float
+    level: float
+    draws: int
+    seed: int
+
+
+def _ranked(cal: Calibration, result: Any, data: _Data, fit: _Settings
+            ) -> list[dict[str, Any]]:
+    """Fit, score and rank every final candidate over one window (:func:`identify`)."""
+    base, model_uncertainty, level = fit.base, fit.model_uncertainty, fit.level
     entries: list[dict[str, Any]] = []
     models: list[FaultModel] = []
     for c in sorted(str(c) for c in result.candidates):
@@ -231,7 +272,7 @@ def identify(recording: Recording, result: Any, *, trace: Any = None,
     capped = at_cap(cal, base.P_cap, model_uncertainty) if models else None
     if capped is not None:
         cal, starts = _choose_cap(cal, capped, models, data, starts)
-    ensemble = _ensemble(cal, draws, model_uncertainty, seed)
+    ensemble = _ensemble(cal, fit.draws, model_uncertainty, fit.seed)
     accepted: dict[str, np.ndarray] = {}   # weighted data residuals of the accepted fits
     if models:
         best = min(st.cost for st in starts)

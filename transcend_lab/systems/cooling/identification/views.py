@@ -33,6 +33,8 @@ def _rebuild(recording: Recording, entry: dict[str, Any], params: PlantParams | 
     win = tuple(entry["window"])
     if result is not None:
         onset, _, _ = _window(recording, result, trace, win[1] - float(result.detected_at))
+        # a window that starts earlier was fitted again from the nominal window's end
+        onset = (min(onset[0], float(win[0])), onset[1])
     else:
         onset = (win[0], max(win[0], float(entry["onset"])) + 1.0)
     return cal, fm, _data(recording, cal, onset, (float(win[0]), float(win[1])))
