@@ -162,10 +162,14 @@ def test_noise_free_data_give_the_injected_size_to_one_percent(scenario):
 
 
 @pytest.mark.slow
-def test_intervals_cover_the_truth_at_the_nominal_rate():
+def test_intervals_cover_the_truth_at_the_nominal_rate(monkeypatch):
     """Ten noise seeds of the large leak on the model's own plant: the 95 % intervals
     (noise and the nominal levels' uncertainty) cover 8 mm in most runs, and their width
-    matches the spread of the estimates (within a factor of two)."""
+    matches the spread of the estimates (within a factor of two).  The model and the
+    sensors exact: no parameter tolerance, no thermocouple offsets."""
+    from transcend_lab.systems.cooling.identification import calibration
+
+    monkeypatch.setattr(calibration, "THERMOCOUPLE_OFFSET", 0.0)
     est, covered, sd = [], [], []
     for seed in range(10):
         run = _run("large_leak", seed=seed, duration=14.0)
@@ -637,3 +641,22 @@ def test_pulsation_keeps_the_large_leak_first():
     top = diagnose_recording(_pulsating("large_leak", 1.0)).result.identification[0]
     assert top["fault"] == "Rleak-" and not top["rejected"], top["reason"]
     assert top["diameter_mm"] == pytest.approx(8.0, rel=0.05)
+
+
+@pytest.mark.parametrize("scenario, sensor, offset", [
+    ("thermostat_stuck_closed", "T1", 0.3), ("pump_slip", "T1", 0.3),
+    ("upper_hose_blocked", "T1", 0.3), ("pump_slip", "T2", -0.3)])
+def test_a_thermocouple_offset_leaves_the_flow_and_the_fit_alone(scenario, sensor, offset):
+    """T2 - T1 (0.17 K) is the calibration's flow meter.  Trusted to its 0.01 K standard
+    error, an offset of 0.2 K on T1 (two probes of one lot agree to a few tenths) made the
+    flow wrong: the jammed thermostat was rejected at 35 sigma RMS on P2, the pump slip at
+    12 on T2, the clogged upper hose fitted at 7.5 times for 20."""
+    rec = tl.testbed.simulate(scenario, seed=0)
+    f = rec.frame.copy()
+    f[sensor] = f[sensor] + offset
+    rec_off = tl.Recording.from_frame(f, sample_time=rec.sample_time,
+                                      nominal_window=rec.nominal_window, origin=scenario)
+    top = diagnose_recording(rec_off).result.identification[0]
+    truth = rec.meta["fault"]
+    assert top["fault"] == truth["name"] and not top["rejected"], top["reason"]
+    assert top["size_estimate"] == pytest.approx(truth["size"], rel=0.1)

@@ -26,7 +26,7 @@ from typing import Any, NamedTuple
 import pandas as pd
 
 __all__ = ["SAMPLE_TIME", "G", "CD_ORIFICE", "PlantParams", "leak_area", "FaultParameter",
-           "FAULT_PARAMETERS", "PAPER_FAULTS", "SensorSpec", "SENSORS"]
+           "FAULT_PARAMETERS", "PAPER_FAULTS", "SensorSpec", "SENSORS", "THERMOCOUPLE_OFFSET"]
 
 #: Sample time of the testbed's data acquisition [s]: 50 Hz (Manders et al. 2000, Sec. III).
 SAMPLE_TIME: float = 0.02
@@ -233,3 +233,11 @@ SENSORS: tuple[SensorSpec, ...] = (
     SensorSpec("P1", "kPa", 1.0 / (2 * math.pi * 50.0), 0.3, 0.003, (5.0, 30.0), (0.0, 345.0)),
     SensorSpec("P2", "kPa", 1.0 / (2 * math.pi * 50.0), 0.3, 0.003, (5.0, 30.0), (0.0, 345.0)),
 )
+
+#: Standard deviation [K] of each thermocouple's offset (T1, T2) that the other does not
+#: share, as identification assumes it of a recording (the testbed's simulated sensors
+#: have none).  The calibration reads the loop flow from T2 - T1, 0.17 K at the operating
+#: point; two probes of one type and lot agree to a few tenths of a kelvin, not to the
+#: 0.01 K that 400 samples average the noise down to, and a 0.2 K offset on T1 made the
+#: flow, and with it every hydraulic fault's fit, wrong (docs/identification.md section 3).
+THERMOCOUPLE_OFFSET: float = 0.3

@@ -10,7 +10,9 @@ each one quantitatively (docs/identification.md):
    (:data:`~.settings.CALIBRATED`) are solved so that the model's steady state
    matches three levels: the air-pocket volume ``V_air_cold`` the mean of P1
    and P2, the thermostat's ``T_open`` T2, and the radiator's ``G_rad0`` with
-   the thermostat's ``k_th_open`` the difference T2 - T1 (a flow meter), each
+   the thermostat's ``k_th_open`` the difference T2 - T1 (a flow meter, as
+   far as two thermocouples' offsets let it be:
+   :data:`~transcend_lab.systems.cooling.constants.THERMOCOUPLE_OFFSET`), each
    within its prior spread; predictions are the measured nominal values plus
    the model's *deviation* from its own steady state, so the remaining level
    offsets (P2 - P1, T1 - T2) drop out.

@@ -18,7 +18,7 @@ from ....diagnosis import identification as gid
 from ..constants import PlantParams
 from ..testbed.plant import outputs as _outputs
 from ..testbed.plant import rhs_for, steady_state
-from .settings import _WALL, BLOCK, CALIBRATED, COLOURED_NOISE, SIGNALS
+from .settings import _WALL, BLOCK, CALIBRATED, COLOURED_NOISE, SIGNALS, THERMOCOUPLE_OFFSET
 
 __all__ = ["CalibrationError", "Calibration", "calibrate", "at_cap", "LEVELS", "CAP_MARGIN"]
 
@@ -111,17 +111,25 @@ def _steady_near(p: PlantParams, near: np.ndarray | None) -> tuple[np.ndarray, d
 
 
 #: What the calibration matches: the mean of P1 and P2 [kPa], T2 [degC] and T2 - T1 [K]
-#: (the housing's heat loss over the loop flow, so a flow meter).
+#: (the housing's heat loss over the loop flow, so a flow meter, to within the
+#: thermocouples' offsets).
 LEVELS: tuple[str, ...] = ("P", "T2", "T2-T1")
 
 
 def _level_tolerance(sigma: dict[str, float], n: int) -> np.ndarray:
-    """Standard errors of the three levels from ``n`` nominal samples (floors keep the
-    least squares well scaled for near noise-free data)."""
+    """Tolerances of the three levels: their standard errors from ``n`` nominal samples
+    (floors keep the least squares well scaled for near noise-free data) and, for
+    T2 - T1, the two thermocouples' offsets (:data:`THERMOCOUPLE_OFFSET` each).
+
+    >>> t = _level_tolerance({"T1": 0.1, "T2": 0.1, "P1": 0.3, "P2": 0.3}, 400)
+    >>> [round(float(v), 4) for v in t]          # kPa, degC, K
+    [0.0106, 0.005, 0.4244]
+    """
     r = 1.0 / math.sqrt(max(n, 1))
     return np.array([max(0.5 * math.hypot(sigma["P1"], sigma["P2"]) * r, 1e-3),
                      max(sigma["T2"] * r, 1e-4),
-                     max(math.hypot(sigma["T1"], sigma["T2"]) * r, 1e-4)])
+                     math.hypot(math.hypot(sigma["T1"], sigma["T2"]) * r,
+                                math.sqrt(2.0) * THERMOCOUPLE_OFFSET)])
 
 
 def _level_vector(o: dict[str, float]) -> np.ndarray:
@@ -352,7 +360,7 @@ def at_cap(cal: Calibration, cap: float, uncertainty: float) -> Calibration | No
     True
     >>> hot = at_cap(cal, 90e3, 0.2)
     >>> hot.at_cap, round(hot.params.P_cap / 1e3, 1)
-    (True, 75.6)
+    (True, 75.7)
     """
     p_top = _top_pressure(cal.params, cal.state)
     if p_top < (1.0 - uncertainty) * cap:
@@ -372,7 +380,8 @@ def calibrate(recording: Recording, params: PlantParams | None = None,
     ``V_air = p_atm V_air_cold / P_top``), to the mean of P1 and P2; the
     thermostat's start-to-open temperature (with ``T_full`` moved along), which
     sets the regulated coolant temperature, to T2; and the radiator's
-    conductance with the open thermostat's resistance to T2 - T1, a flow meter.
+    conductance with the open thermostat's resistance to T2 - T1, a flow meter
+    within the two thermocouples' offsets (:data:`THERMOCOUPLE_OFFSET`).
     Everything else is model error (docs/identification.md section 3).
 
     Parameters

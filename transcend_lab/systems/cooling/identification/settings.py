@@ -7,14 +7,14 @@ model-error draws, and the budgets and tolerances of the least-squares fits
 
 from __future__ import annotations
 
-from ..constants import SENSORS
+from ..constants import SENSORS, THERMOCOUPLE_OFFSET
 
 __all__ = ["SIGNALS", "WINDOW", "MIN_POST_ALARM", "DRAWS", "MODEL_UNCERTAINTY",
            "CALIBRATED", "START_ITER",
            "START_RAMPS", "START_LEAK_RAMPS", "CLOSING_MIN_OPEN", "CLOSING_FIT_SIMS",
            "CLOSING_GRID", "CLOSING_BEFORE", "CLOSING_GAIN", "START_GAUGES", "FIT_SIMS",
            "RELATIVE_REJECT",
-           "FTOL", "BLOCK", "COLOURED_NOISE"]
+           "FTOL", "BLOCK", "COLOURED_NOISE", "THERMOCOUPLE_OFFSET"]
 
 
 #: The measured signals, in the order of the residual blocks.
