@@ -4,7 +4,9 @@ Both halves of the cooling system read this module: the simulator
 (:mod:`.testbed`) integrates the plant with :class:`PlantParams`, and the
 diagnosis model (:mod:`.model`) derives its time constants, coupling signs and
 fast elements from the same values at the plant's computed operating point.
-Nothing here is re-typed anywhere else.  docs/cooling_model.md section 5 lists
+The sensors' specifications and the thermocouples' offset that identification
+allows for (:data:`THERMOCOUPLE_OFFSET`) are here too.  Nothing here is
+re-typed anywhere else.  docs/cooling_model.md section 5 lists
 every parameter with the reasoning behind it; the reference keys in square
 brackets are defined in docs/cooling_model.md section 13.
 

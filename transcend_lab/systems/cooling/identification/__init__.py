@@ -26,7 +26,8 @@ each one quantitatively (docs/identification.md):
    (:func:`~transcend_lab.systems.cooling.testbed.sensors.first_order_lag`).
 3. **Least squares** (:func:`transcend_lab.diagnosis.identification.fit_least_squares`)
    of the size, the ramp and the onset (from before the GLR's estimate of
-   the change time to one diagnosis step after the alarm) over the
+   the change time to one diagnosis step after the alarm, or from the
+   nominal window's end when every candidate is rejected at that bound) over the
    post-alarm window, each sensor weighted by its nominal
    noise sigma, spikes left out.  The onset costs no simulation: the plant
    starts in steady state, so moving the onset only shifts the response.

@@ -123,13 +123,13 @@ def _level_tolerance(sigma: dict[str, float], n: int) -> np.ndarray:
 
     >>> t = _level_tolerance({"T1": 0.1, "T2": 0.1, "P1": 0.3, "P2": 0.3}, 400)
     >>> [round(float(v), 4) for v in t]          # kPa, degC, K
-    [0.0106, 0.005, 0.4244]
+    [0.0106, 0.005, 0.4243]
     """
     r = 1.0 / math.sqrt(max(n, 1))
     return np.array([max(0.5 * math.hypot(sigma["P1"], sigma["P2"]) * r, 1e-3),
                      max(sigma["T2"] * r, 1e-4),
-                     math.hypot(math.hypot(sigma["T1"], sigma["T2"]) * r,
-                                math.sqrt(2.0) * THERMOCOUPLE_OFFSET)])
+                     max(math.hypot(math.hypot(sigma["T1"], sigma["T2"]) * r,
+                                    math.sqrt(2.0) * THERMOCOUPLE_OFFSET), 1e-4)])
 
 
 def _level_vector(o: dict[str, float]) -> np.ndarray:
@@ -421,7 +421,7 @@ def calibrate(recording: Recording, params: PlantParams | None = None,
     mean, sigma, n, colour = _nominal(recording, sigma)
     target = _level_vector(mean)
     src = str(recording.meta.get("origin") or recording.meta.get("path") or "recording")
-    # the levels' standard errors: a coloured noise averages out more slowly
+    # the levels' tolerances: a coloured noise averages out more slowly
     tol = _level_tolerance({s: sigma[s] * colour[s] for s in SIGNALS}, n)
     p, y, o = _solve_levels(base, target, tol, src)
     p, y = _cap_closed(p, y)

@@ -56,7 +56,8 @@ def _ensemble(cal: Calibration, draws: int, uncertainty: float, seed: int
 
     Each draw perturbs the calibrated model's coefficients
     (:func:`perturbed_params`, ``uncertainty``) and the nominal levels by their
-    standard errors (the nominal window's noise), then solves the calibration
+    tolerances (``Calibration.tolerance``: standard errors, and for T2 - T1 the
+    thermocouples' offsets too), then solves the calibration
     knobs again; draws whose levels the model cannot reach are left out.  A
     calibration at its cap (``cal.at_cap``) gives draws at their own caps.
     """

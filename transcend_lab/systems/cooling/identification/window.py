@@ -1,7 +1,8 @@
 """The fitted window: the post-alarm stretch, its onset range and its block means.
 
 The fit runs from the start of the onset's range (one diagnosis step before
-the first alarm, or earlier where the GLR dates the change earlier) to the
+the first alarm, or earlier where the GLR dates the change earlier, never
+before the nominal window's end; ``identify``'s second fit starts there) to the
 first step in which refinement suspended a deviating signal that had not settled,
 and compares means over blocks of ``BLOCK`` = 0.1 s (docs/identification.md
 section 2).
