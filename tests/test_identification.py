@@ -660,3 +660,17 @@ def test_a_thermocouple_offset_leaves_the_flow_and_the_fit_alone(scenario, senso
     truth = rec.meta["fault"]
     assert top["fault"] == truth["name"] and not top["rejected"], top["reason"]
     assert top["size_estimate"] == pytest.approx(truth["size"], rel=0.1)
+
+
+def test_a_fault_still_building_up_over_the_window_is_fitted_whole():
+    """A radiator clog that builds up over 30 s, as long as the fitted window.  The
+    starting search compared ramps of 0.1, 2 and 8 s only; from 8 s the trust region spent
+    its budget crawling along the valley of size and ramp, ended at 3.1 times over 17 s
+    with 4 sigma RMS left on P2, and the clog was rejected behind an accepted `Hpump+`.
+    When the longest ramp tried fits best, longer ones are tried until they stop helping."""
+    rec = tl.testbed.simulate("radiator_clog", seed=0, ramp=30.0, duration=120.0)
+    top = diagnose_recording(rec).result.identification[0]
+    assert top["fault"] == "Rrad+" and not top["rejected"], top["reason"]
+    assert top["size_estimate"] == pytest.approx(4.0, rel=0.1)
+    assert top["ramp"] == pytest.approx(30.0, rel=0.2)
+    assert max(top["rms_sigma"].values()) < 1.5

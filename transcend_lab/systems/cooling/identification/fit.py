@@ -43,8 +43,8 @@ from .settings import (
 )
 from .window import _Data
 
-__all__ = ["CandidateFit", "CandidateStart", "candidate_fit", "candidate_start", "start_cost",
-           "with_closing", "GAUGE_PRIOR"]
+__all__ = ["CandidateFit", "CandidateStart", "candidate_fit", "candidate_start", "longer_ramps",
+           "start_cost", "with_closing", "GAUGE_PRIOR"]
 
 
 @dataclass(frozen=True)
@@ -395,6 +395,9 @@ def _start(prob: _Problem) -> tuple[float, float, float, float]:
        once more from there (the scan's coarse sizes can pick the wrong basin,
        and the result then depended on where the window started).
 
+    :func:`candidate_start` then tries ramps longer than the longest of
+    step 2 if that one won (:func:`longer_ramps`).
+
     The onset of every trial is found by a grid search (it needs no
     simulation): over its whole range in the scan, near the scan's best after.
 
@@ -483,12 +486,71 @@ class CandidateStart:
     cost: float
 
 
-def candidate_start(cal: Calibration, fm: FaultModel, data: _Data) -> CandidateStart:
-    """The starting search of :func:`candidate_fit`, and its cost, done once."""
+def candidate_start(cal: Calibration, fm: FaultModel, data: _Data, *,
+                    longer: bool = True) -> CandidateStart:
+    """The starting search of :func:`candidate_fit`, and its cost, done once.
+
+    ``longer=False`` leaves out :func:`longer_ramps`, which :func:`identify`
+    applies only to the candidates not hopeless next to the best start.
+    """
     prob = _Problem(cal, fm, data)
     th0, rp0, on0, ph0 = _start(prob)
     r = prob.residuals(prob.vector(th0, rp0, on0, ph0))[:data.ybar.size]
-    return CandidateStart(prob, (th0, rp0, on0, ph0), float(r @ r))
+    start = CandidateStart(prob, (th0, rp0, on0, ph0), float(r @ r))
+    return longer_ramps(start) if longer else start
+
+
+def longer_ramps(start: CandidateStart) -> CandidateStart:
+    """``start`` with ramps longer than :data:`START_RAMPS`, if the longest of those won.
+
+    A fault still building up when the window ends needs a ramp as long as the
+    window, and from the longest starting ramp the trust region would walk the
+    curved valley of size and ramp a few per cent per simulation.  A best
+    ramp at the end of those tried says their bracket is too short: so ramps
+    twice as long, up to the window's length, each with a bounded search of
+    the size between the last one and the end of its range (a longer ramp
+    reaches a given size later), for as long as the cost falls
+    (docs/identification.md section 4, "A fault still building up").  A leak,
+    a step fault or another winning ramp leave ``start`` as it is.
+    """
+    prob = start.problem
+    fm, d = prob.fm, prob.data
+    th0, ramp, on0, phi0 = start.start
+    rmax = d.window[1] - d.onset[0]
+    tried = [rp for rp in START_RAMPS if rp < rmax]
+    if fm.kind == "leak" or not fm.ramped or not tried or ramp != tried[-1]:
+        return start
+    # the end of the allowed range away from the nominal size (as in the scan)
+    edge = fm.to_internal(fm.lower if fm.nominal >= fm.upper - 1e-12 else fm.upper)
+    n = d.ybar.size
+
+    def cost(th: float, rp: float, near: float | None) -> tuple[float, float]:
+        on = prob.best_onset(th, rp, near=near)
+        r = prob.residuals(prob.vector(th, rp, on, 0.0))[:n]
+        return float(r @ r), on
+
+    best, c_best, moved = (th0, ramp, on0), start.cost, False
+    while ramp < rmax:
+        rp = min(2.0 * ramp, rmax)
+        lo_s, hi_s = sorted((th0, edge))
+        if not hi_s > lo_s:
+            break
+        near = prob.best_onset(th0, rp)      # over the whole range once, then near it
+        res = minimize_scalar(lambda t, rp=rp, near=near: cost(t, rp, near)[0],
+                              bounds=(lo_s, hi_s), method="bounded",
+                              options={"xatol": 0.01 * (hi_s - lo_s), "maxiter": START_ITER})
+        if not res.fun < c_best:
+            break
+        th0, ramp = float(res.x), rp
+        c_best, on = cost(th0, ramp, near)
+        best, moved = (th0, ramp, on), True
+    if not moved:
+        return start
+    th0, ramp, on = best
+    c_all, on_all = cost(th0, ramp, None)    # the onset's other basins, at the new point
+    if c_all < c_best:
+        c_best, on = c_all, on_all
+    return CandidateStart(prob, (th0, ramp, on, phi0), c_best)
 
 
 def start_under(cal: Calibration, fm: FaultModel, data: _Data, start: CandidateStart

@@ -2,7 +2,8 @@
 
 :func:`identify` calibrates (for a plant that may sit at its pressure cap, the
 candidates' starts choose the cap model), fits every candidate that the plant
-can take (those hopeless next to the best start are rejected without a fit),
+can take (those hopeless next to the best start are rejected without a fit; the
+others try ramps longer than the starting ones where the longest of those won),
 tries the leaks among them as closing again inside the window, adds the
 model-error part of the intervals, scores them by AIC, rejects those whose
 residuals noise and model error cannot explain and ranks the rest
@@ -29,6 +30,7 @@ from .fit import (
     CandidateStart,
     candidate_fit,
     candidate_start,
+    longer_ramps,
     start_under,
     with_closing,
 )
@@ -143,7 +145,8 @@ def _choose_cap(cal: Calibration, capped: Calibration, models: list[FaultModel],
         probe = start_under(capped, fm, data, st)
         helps = probe.cost < st.cost * (1.0 - 1e-9)     # the cap opens, for the better
         hopeless = probe.cost > RELATIVE_REJECT * max(best, n)
-        alt.append(candidate_start(capped, fm, data) if helps and not hopeless else probe)
+        alt.append(candidate_start(capped, fm, data, longer=False) if helps and not hopeless
+                   else probe)
     if min(st.cost for st in alt) < best:
         return capped, alt
     return cal, starts
@@ -268,10 +271,13 @@ def _ranked(cal: Calibration, result: Any, data: _Data, fit: _Settings
             models.append(fault_model(c, cal.opening))
         except ValueError as exc:
             entries.append(_unfitted(c, str(exc).split(": ", 1)[-1]))
-    starts = [candidate_start(cal, fm, data) for fm in models]
+    starts = [candidate_start(cal, fm, data, longer=False) for fm in models]
     capped = at_cap(cal, base.P_cap, model_uncertainty) if models else None
     if capped is not None:
         cal, starts = _choose_cap(cal, capped, models, data, starts)
+    if models:   # ramps longer than the starting ones, for the candidates still in the race
+        limit = RELATIVE_REJECT * max(min(st.cost for st in starts), data.ybar.size)
+        starts = [longer_ramps(st) if st.cost <= limit else st for st in starts]
     ensemble = _ensemble(cal, fit.draws, model_uncertainty, fit.seed)
     accepted: dict[str, np.ndarray] = {}   # weighted data residuals of the accepted fits
     if models:
