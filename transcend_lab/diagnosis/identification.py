@@ -16,7 +16,7 @@ do the rest:
 * :func:`noise_sigma`, :func:`outlier_mask` -- the noise level of a fault-free
   stretch and the spikes to leave out of a fit;
 * :func:`fit_least_squares` -- bounded least squares
-  (``scipy.optimize.least_squares``, trust-region reflective) with a
+  (``scipy.optimize.least_squares``, the ``dogbox`` trust-region method) with a
   finite-difference Jacobian;
 * :func:`best_shift` -- the onset time of a response that is cheap to shift
   (grid search, then a bounded scalar refinement);

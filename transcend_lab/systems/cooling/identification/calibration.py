@@ -180,10 +180,13 @@ def _solve_levels(base: PlantParams, target: np.ndarray, tol: np.ndarray,
         return np.concatenate([(_level_vector(o) - target) / tol, z / _KNOB_PRIOR])
 
     lim = math.log(3.0)
+    # dogbox: on these four knobs a third of the steady states that the default
+    # trust-region-reflective method takes, to the same or a lower cost (measured on
+    # the testbed's scenarios and their 16 ensemble draws, normal and at the cap)
     sol = least_squares(res, np.zeros(4), bounds=([-lim, -25.0, -lim, -lim],
                                                   [lim, 25.0, lim, lim]),
-                        x_scale=[0.1, 1.0, 0.1, 0.1], diff_step=1e-4, xtol=1e-10,
-                        ftol=1e-10, max_nfev=60)
+                        method="dogbox", x_scale=[0.1, 1.0, 0.1, 0.1], diff_step=1e-4,
+                        xtol=1e-10, ftol=1e-10, max_nfev=60)
     p = _with_knobs(base, sol.x)
     y, o = _steady_near(p, state["y"])
     p = replace(p, P_cap=cap)
