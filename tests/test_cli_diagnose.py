@@ -145,6 +145,55 @@ def test_text_output_names_the_file_and_lists_the_steps(good):
     assert "final candidates" in out
 
 
+@pytest.mark.parametrize("rows, message", [
+    # the large leak alarms at 10.06 s; its first diagnosis step ends at 11.00 s
+    (527, "ends 0.44 s after the first alarm at 10.06 s, before the end of the diagnosis "
+          "step that holds it (1 s steps): no symbols to diagnose"),
+    (553, "ends 0.96 s after the first alarm at 10.06 s; identification needs at least"),
+])
+def test_a_recording_cut_just_after_its_alarm_is_an_error_naming_the_file(good, rows, message):
+    lines = good.read_text().splitlines(keepends=True)
+    good.write_text("".join(lines[:rows]))
+    for as_json in (False, True):
+        code, out, err = _run(good, as_json)
+        assert code == 2 and out == "", err      # not "no fault detected"
+        assert err == f"transcend-lab: error: {good}: {message}" + err.split(message)[1]
+        assert err.count("\n") == 1
+
+
+def test_a_logger_whose_step_does_not_divide_a_second_is_diagnosed_in_whole_samples(good):
+    # every 15th sample of the 50 Hz large leak: a 0.3 s logger, diagnosed every 0.9 s
+    lines = good.read_text().splitlines(keepends=True)
+    good.write_text("".join([lines[0], *lines[1::15]]))
+    side = json.loads(good.with_suffix(".json").read_text())
+    good.with_suffix(".json").write_text(json.dumps({**side, "sample_time": 0.3}))
+    code, out, err = _run(good, as_json=True)
+    assert code == 0
+    assert err.startswith("transcend-lab: warning: step_time 1 s is not a whole multiple of "
+                          "the sample time 0.3 s: diagnosis steps of 0.9 s (3 samples)")
+    obj = json.loads(out)
+    assert "Rleak-" in obj["candidates"] and obj["identification"][0]["fault"] == "Rleak-"
+    times = [st["time"] for st in obj["steps"]]
+    assert times[1] - times[0] == pytest.approx(0.9)
+
+
+def test_a_monitor_error_names_the_file(good):
+    side = json.loads(good.with_suffix(".json").read_text())
+    good.with_suffix(".json").write_text(json.dumps({**side, "nominal_window": [0.0, 0.2]}))
+    code, out, err = _run(good)
+    assert code == 2
+    assert err == (f"transcend-lab: error: {good}: T1: the nominal window holds 11 samples; "
+                   f"need at least 20\n")
+
+
+def test_sep_backslash_t_means_a_tab(good):
+    text = good.read_text().replace(",", "\t")
+    good.write_text(text)
+    out, err = io.StringIO(), io.StringIO()
+    assert run_diagnose(good, True, sep="\\t", identify=False, stdout=out, stderr=err) == 0
+    assert "Rleak-" in json.loads(out.getvalue())["candidates"]
+
+
 def test_missing_sidecar_warns_on_stderr_but_succeeds(tmp_path):
     shutil.copy(DATA_DIR / "nominal.csv", tmp_path / "nominal.csv")
     code, out, err = _run(tmp_path / "nominal.csv", as_json=True)

@@ -94,6 +94,16 @@ def test_a_small_file_and_its_settings(tmp_path):
      "sensors\\[0\\]: unknown key"),
     (lambda t: t + "[[", "not valid TOML"),
     (lambda t: t.replace('["0_t", "C"], ', ''), "needs 1 bond"),
+    # a typo inside an entry would otherwise drop a candidate or a label without a word
+    (lambda t: t.replace('param = "R"}', 'parm = "R"}'), "elements\\[2\\]: unknown key.*'parm'"),
+    (lambda t: t.replace('label = "p"', 'lable = "p"'), "junctions\\[0\\]: unknown key.*'lable'"),
+    (lambda t: t.replace('name = "tank"', 'name = "tank"\nauthor = "x"'),
+     "\\[system\\]: unknown key.*'author'"),
+    (lambda t: t.replace('unit = "m"', 'unit = "furlong"'), "sensors\\[0\\]: unknown unit"),
+    (lambda t: "faults = []\n" + t, "faults: expected at least one"),
+    (lambda t: t + "[recording]\nsepp = ';'\n", "\\[recording\\]: unknown key.*'sepp'"),
+    (lambda t: t + "[recording]\nsep = ';;'\n", "'sep' expected one character"),
+    (lambda t: t + "[recording]\nnominal_rows = -5\n", "'nominal_rows' expected an integer"),
 ])
 def test_bad_files_name_the_file_and_the_key(tmp_path, edit, message):
     path = _write(tmp_path, edit(TANK))
@@ -105,6 +115,25 @@ def test_bad_files_name_the_file_and_the_key(tmp_path, edit, message):
 def test_missing_file():
     with pytest.raises(FileNotFoundError, match="no such model file"):
         load_model("nowhere.toml")
+
+
+def test_a_folder_is_not_a_model_file(tmp_path):
+    (tmp_path / "d.toml").mkdir()
+    with pytest.raises(ValueError, match="is a folder"):
+        load_model(tmp_path / "d.toml")
+
+
+@pytest.mark.parametrize("line, message", [
+    ("glr_windw_s = 30.0", "unknown field 'glr_windw_s'; did you mean 'glr_window_s'"),
+    ("false_alarm_interval = 0", "false_alarm_interval"),
+    ("glr_window_s = 0", "glr_window_s: expected a finite number of seconds > 0"),
+])
+def test_the_api_loader_checks_the_monitor_table_when_reading(tmp_path, line, message):
+    path = _write(tmp_path, TANK.replace("glr_window_s = 30.0", line))
+    load_model(path)                      # the model layer knows no monitor
+    with pytest.raises(ValueError, match=message) as err:
+        tl.load_model(path)
+    assert str(err.value).startswith(f"{path}: [monitor]")
 
 
 def test_fault_set_restricts_candidates(tmp_path):

@@ -412,8 +412,10 @@ def test_other_bad_inputs():
     df = _good_frame()
     with pytest.raises(ValueError, match="nominal_window"):
         signal_to_symbol(_rec(df, (0, 100)))
-    with pytest.raises(ValueError, match="step_time"):
-        signal_to_symbol(_rec(df, (0, 10)), MonitorConfig(step_time=0.333))
+    # a step that is no whole multiple of the sample time: the nearest one, said
+    with pytest.warns(UserWarning, match="diagnosis steps of 0.34 s"):
+        trace = signal_to_symbol(_rec(df, (0, 10)), MonitorConfig(step_time=0.333))
+    assert trace.step_time == pytest.approx(0.34)
     with pytest.raises(ValueError, match="config.signals"):
         signal_to_symbol(_rec(df, (0, 10)), MonitorConfig(signals=("Z",)))
     with pytest.raises(TypeError, match="recording"):

@@ -264,3 +264,20 @@ def test_the_default_monitor_keeps_the_papers_durations_at_10_hz():
     assert tl.diagnose(nominal).detected_at is None
 
 
+
+
+def test_below_25_hz_the_papers_median_keeps_three_samples_for_the_spikes():
+    """The testbed's sensors spike (one sample); at 10 Hz the paper's 0.1 s median is one
+    sample, which removes none, and with the paper's assumptions (no clipping) every
+    fault-free 120 s run alarmed.  ``paper_seconds`` keeps 3 samples unless told otherwise."""
+    assert MonitorConfig.paper_seconds().at(0.1).median_length == 3
+    assert MonitorConfig.paper_seconds(median_s=0.1).at(0.1).median_length == 1
+    one_sample = MonitorConfig.paper_seconds(median_s=0.1)
+    alarms_before = 0
+    for seed in range(3):
+        rec = tl.testbed.simulate("nominal", seed=seed, sample_time=0.1, duration=120.0)
+        run = diagnose_recording(rec, assumptions="paper", identify=False)
+        assert run.result.detected_at is None, seed
+        old = diagnose_recording(rec, config=one_sample, assumptions="paper", identify=False)
+        alarms_before += old.result.detected_at is not None
+    assert alarms_before == 3

@@ -5,6 +5,7 @@ Every case is a small hand-written file.
 
 from __future__ import annotations
 
+import json
 import warnings
 
 import numpy as np
@@ -191,3 +192,84 @@ def test_a_gap_too_long_to_resample_is_an_error(tmp_path):
     path.write_text("time,P1\n0,1\n1,2\n2,3\n100000,4\n")
     with pytest.raises(ValueError, match=r"a gap of row 3 \(line 5\).*split the file there"):
         read_csv(path, units={"P1": "kPa"})
+
+
+# --- what an outside reviewer's malformed files found (each a silent default or a vague
+# message before) ----------------------------------------------------------------------
+
+def _log(path, stamps, extra=""):
+    path.write_text("datetime;Pressure" + extra + "\n"
+                    + "".join(f"{s};{1.0 + 0.1 * (i % 3)}\n" for i, s in enumerate(stamps)))
+    return path
+
+
+def test_utc_offsets_are_instants_across_a_daylight_saving_switch(tmp_path):
+    # local clock goes back an hour at the switch; the instants run on
+    stamps = ["2020-10-25T02:59:58+03:00", "2020-10-25T02:59:59+03:00",
+              "2020-10-25T02:00:00+02:00", "2020-10-25T02:00:01+02:00"]
+    rec = _quiet_read(_log(tmp_path / "dst.csv", stamps), units={"Pressure": "bar"})
+    assert rec.time.tolist() == [0.0, 1.0, 2.0, 3.0]
+    assert rec.meta["start_time"] == "2020-10-25T02:59:58+03:00"
+
+
+def test_stamps_with_and_without_an_offset_are_refused_naming_the_row(tmp_path):
+    stamps = ["2020-10-25 02:59:58", "2020-10-25 02:59:59", "2020-10-25T03:00:00+03:00"]
+    with pytest.raises(ValueError, match=r"mixed\.csv: column 'datetime', row 2 .*has a UTC "
+                                         r"offset, unlike row 0"):
+        _quiet_read(_log(tmp_path / "mixed.csv", stamps), units={"Pressure": "bar"})
+
+
+def test_a_datetime_column_that_is_not_first_is_named(tmp_path):
+    path = tmp_path / "late.csv"
+    path.write_text("Pressure;datetime\n1.0;2020-03-09 10:14:33\n1.1;2020-03-09 10:14:34\n"
+                    "1.2;2020-03-09 10:14:35\n")
+    with pytest.raises(ValueError, match="'datetime' must be the first column"):
+        read_csv(path, units={"Pressure": "bar"}, nominal_rows=2)
+
+
+def _csv(path, n=40, dt=1.0, sidecar=None):
+    path.write_text("time,P1\n" + "".join(f"{i * dt!r},{180 + (i % 2)}\n" for i in range(n)))
+    if sidecar is not None:
+        path.with_suffix(".json").write_text(json.dumps(sidecar))
+    return path
+
+
+def test_a_sidecar_without_a_nominal_window_says_which_default_it_takes(tmp_path):
+    path = _csv(tmp_path / "r.csv", sidecar={"sample_time": 1.0, "units": {"P1": "kPa"}})
+    with pytest.warns(UserWarning, match=r"r\.json: no 'nominal_window'; nominal window = "
+                                         r"first 20 % \[0, 7\.8\] s"):
+        rec = read_csv(path)
+    assert rec.nominal_window == pytest.approx((0.0, 7.8))
+
+
+@pytest.mark.parametrize("side, message", [
+    ({"units": ["degC"]}, r"r\.json: 'units': expected an object"),
+    ({"resolution": {"P1": 0}}, r"r\.csv: column 'P1', row -: resolution: expected a number > 0"),
+    ({"resolution": {"P1": "x"}}, "resolution: expected a number > 0"),
+    ({"resolution": {"Q9": 0.1}}, r"column 'Q9', row -: missing column \(named in 'resolution'"),
+    ({"nominal_window": [8, 0]}, r"nominal_window \[8\.0, 0\.0\]: expected start < end"),
+    ({"nominal_window": ["0", "8"]}, r"nominal_window: expected \[start, end\] in seconds"),
+])
+def test_bad_sidecar_fields_are_refused_when_read(tmp_path, side, message):
+    path = _csv(tmp_path / "r.csv", sidecar=side)
+    with pytest.raises(ValueError, match=message):
+        _quiet_read(path)
+
+
+def test_a_gap_inside_the_nominal_window_is_said(tmp_path):
+    t = [*range(0, 100), *range(350, 500)]            # 250 s missing at 100 s
+    path = tmp_path / "g.csv"
+    path.write_text("time,P1\n" + "".join(f"{float(v)!r},{180 + (v % 2)}\n" for v in t))
+    with pytest.warns(UserWarning, match=r"nominal window \[0\.0, 449\.0\] s holds 1 gap"):
+        read_csv(path, nominal_rows=200, units={"P1": "kPa"})
+
+
+def test_columns_and_rename_are_type_checked(tmp_path):
+    path = _csv(tmp_path / "r.csv", sidecar={"units": {"P1": "kPa"}, "nominal_window": [0, 9]})
+    with pytest.raises(TypeError, match="columns: expected a list of column names"):
+        read_csv(path, columns="P1")
+    with pytest.raises(TypeError, match="rename: expected a dict"):
+        read_csv(path, rename=[("P1", "P2")])
+    with pytest.raises(ValueError, match=r"column 'P1', row -: rename to 'time': that name is "
+                                         r"already taken"):
+        read_csv(path, rename={"P1": "time"})

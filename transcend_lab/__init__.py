@@ -62,7 +62,7 @@ _API: dict[str, str] = {
     # evaluation study (issue 10)
     "evaluate": "lab.evaluation",
     # --- real data and systems declared in a file (docs/real_data.md) ---
-    "load_model": "model.loader",
+    "load_model": "pipeline",
     # fault identification after isolation (the cooling system's quantitative model)
     "identify": "systems.cooling.identification",
 }

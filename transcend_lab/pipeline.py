@@ -57,6 +57,8 @@ Examples
 
 from __future__ import annotations
 
+import dataclasses
+import difflib
 import os
 import warnings
 from dataclasses import dataclass, replace
@@ -68,7 +70,8 @@ from .core.recording import Recording, convert_units, read_csv
 from .diagnosis.engine import DEVELOPMENT_TIME, DiagnosisResult, Transcend
 from .diagnosis.report import format_text, to_json
 from .diagnosis.signatures import jump_measurements as model_jump_signals
-from .model.loader import ModelFile, load_model
+from .model.loader import ModelFile
+from .model.loader import load_model as _read_model_file
 from .model.tcg import TemporalCausalGraph
 from .monitor import OUTLIER_CLIP, MonitorConfig, SymbolTrace, signal_to_symbol
 from .systems import model_path
@@ -109,7 +112,7 @@ def _has_plant_model(model: TemporalCausalGraph | None) -> bool:
 
 __all__ = ["diagnose", "diagnose_recording", "PipelineRun", "load_recording", "format_text",
            "to_json", "monitor_config_for", "model_jump_signals", "Assumptions", "ROBUST",
-           "PAPER", "resolve_model", "read_for_model", "model_monitor_config",
+           "PAPER", "resolve_model", "read_for_model", "model_monitor_config", "load_model",
            "identify_candidates"]
 
 
@@ -161,6 +164,16 @@ def load_recording(recording: Recording | str | os.PathLike[str] | pd.DataFrame)
 
 def _source(rec: Recording) -> str:
     return str(rec.meta.get("origin") or rec.meta.get("path") or "recording")
+
+
+def _naming(exc: ValueError, src: str | None) -> ValueError:
+    """``exc`` with the file's name in front (in place of a generic ``recording:``)."""
+    msg = str(exc)
+    if src is None or msg.startswith(src):
+        return exc
+    if msg.startswith("recording: "):
+        msg = msg[len("recording: "):]
+    return ValueError(f"{src}: {msg}")
 
 
 def monitor_config_for(recording: Recording, model: TemporalCausalGraph,
@@ -378,8 +391,10 @@ def diagnose_recording(recording: Recording | str | os.PathLike[str] | pd.DataFr
     Raises
     ------
     ValueError
-        Bad input (see :func:`load_recording`); with ``identify``, also a
-        recording that ends less than 1 s after the first alarm.
+        Bad input (see :func:`load_recording`); a recording that ends before
+        the end of the diagnosis step holding its first alarm (no symbols to
+        diagnose); with ``identify``, also one that ends less than 1 s after
+        the first alarm.
 
     See Also
     --------
@@ -407,10 +422,21 @@ def diagnose_recording(recording: Recording | str | os.PathLike[str] | pd.DataFr
                                 source=src or _source(rec))
     if not isinstance(tcg, TemporalCausalGraph):
         raise TypeError(f"model: expected a TemporalCausalGraph, got {type(tcg).__name__}")
+    src = src or rec.meta.get("origin")
     cfg = monitor_config_for(rec, tcg, config, source=src)
     cfg = replace(cfg, suspend_settled=a.suspend_settled,
                   reference_correction=a.reference_correction, glr_clip=a.outlier_clip)
-    trace = signal_to_symbol(rec, cfg)
+    with warnings.catch_warnings():    # said below as an error, with the file's name
+        warnings.filterwarnings("ignore", "signal_to_symbol: the first alarm falls after")
+        try:
+            trace = signal_to_symbol(rec, cfg)
+        except ValueError as exc:
+            raise _naming(exc, src) from None
+    if trace.detected_at is not None and trace.frame.empty:
+        ta, t_end = float(trace.detected_at), float(rec.time[-1])
+        raise ValueError(f"{src or _source(rec)}: ends {t_end - ta:.2f} s after the first "
+                         f"alarm at {ta:.2f} s, before the end of the diagnosis step that "
+                         f"holds it ({trace.step_time:g} s steps): no symbols to diagnose")
     engine = Transcend(tcg, order=order, strict_jumps=strict_jumps, horizon=horizon,
                        development_time=a.development_time,
                        suspend_settled=a.suspend_settled)
@@ -423,6 +449,8 @@ def diagnose_recording(recording: Recording | str | os.PathLike[str] | pd.DataFr
         except CalibrationError as exc:  # the diagnosis stands; only the fit is impossible
             warnings.warn(f"identification skipped: {exc}", RuntimeWarning, stacklevel=2)
             ident = []
+        except ValueError as exc:
+            raise _naming(exc, src) from None
         result = replace(result, identification=ident)
     return PipelineRun(rec, trace, result, cfg)
 
@@ -505,6 +533,41 @@ def resolve_model(model: Any = None, assumptions: Assumptions | str = "robust"
                     f"ModelFile, got {type(model).__name__}")
 
 
+def load_model(path: str | os.PathLike[str]) -> ModelFile:
+    """Read a TOML system description, ``[monitor]`` included (docs/real_data.md section 4).
+
+    :func:`transcend_lab.model.loader.load_model` checks the system (elements,
+    bonds, sensors, ``[recording]``); this also builds the monitor settings
+    (:func:`model_monitor_config`), so an unknown or bad ``[monitor]`` field fails
+    when the file is read, not when a recording is first diagnosed.
+
+    Parameters
+    ----------
+    path : str or Path
+        The ``.toml`` file.
+
+    Returns
+    -------
+    ModelFile
+
+    Raises
+    ------
+    FileNotFoundError
+        If the file does not exist.
+    ValueError
+        For invalid TOML or an invalid description, naming the file and the key.
+
+    Examples
+    --------
+    >>> from transcend_lab.systems import model_path
+    >>> load_model(model_path('three_tank')).sensors
+    ['h1', 'h2', 'h3']
+    """
+    spec = _read_model_file(path)
+    model_monitor_config(spec)
+    return spec
+
+
 def read_for_model(recording: Recording | str | os.PathLike[str] | pd.DataFrame,
                    spec: ModelFile) -> Recording:
     """Read a recording the way a model file says (docs/real_data.md section 4).
@@ -542,9 +605,16 @@ def model_monitor_config(spec: ModelFile) -> MonitorConfig:
     seconds at the recording's rate, and a sample count in the table replaces
     that duration.
     """
+    where = f"{spec.path or spec.name}: [monitor]"
+    known = {f.name for f in dataclasses.fields(MonitorConfig)}
+    for key in spec.monitor:
+        if key not in known:
+            near = difflib.get_close_matches(key, sorted(known), n=1)
+            hint = f"; did you mean {near[0]!r}?" if near else " (see MonitorConfig)"
+            raise ValueError(f"{where}: unknown field {key!r}{hint}")
     try:
         return MonitorConfig.paper_seconds(**dict(spec.monitor))
     except TypeError as err:
-        raise ValueError(f"{spec.path or spec.name}: [monitor]: {err}") from None
+        raise ValueError(f"{where}: {err}") from None
     except ValueError as err:
-        raise ValueError(f"{spec.path or spec.name}: [monitor]: {err}") from None
+        raise ValueError(f"{where}: {err}") from None

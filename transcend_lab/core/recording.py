@@ -33,6 +33,7 @@ import io
 import json
 import re
 import warnings
+from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, NamedTuple
@@ -199,11 +200,16 @@ def check_samples(frame: pd.DataFrame, sample_time: float | None = None,
     if nominal_window is None:
         return out, dt, None
     try:
+        if isinstance(nominal_window, str) or any(
+                isinstance(v, (str, bool)) for v in nominal_window):
+            raise TypeError
         a, b = (float(v) for v in nominal_window)
     except (TypeError, ValueError):
-        raise _fail(source, "time", None,
-                    f"nominal_window: expected [start, end], got {nominal_window!r}") from None
-    if not (a < b) or a < t[0] - dt / 2 or b > t[-1] + dt / 2:
+        raise _fail(source, "time", None, f"nominal_window: expected [start, end] in "
+                    f"seconds, got {nominal_window!r}") from None
+    if not a < b:
+        raise _fail(source, "time", None, f"nominal_window {[a, b]}: expected start < end")
+    if a < t[0] - dt / 2 or b > t[-1] + dt / 2:
         r = int(np.searchsorted(t, b if a >= t[0] - dt / 2 else a))
         raise _fail(source, "time", min(r, len(t) - 1),
                     f"nominal_window {[a, b]} outside the record [{float(t[0])!r}, "
@@ -244,6 +250,18 @@ def _validate(frame: pd.DataFrame, meta: dict[str, Any], source: str,
             raise _fail(source, c, None, f"unknown unit {u!r}; expected one of "
                         f"{sorted(KNOWN_UNITS)}")
     meta["units"] = {c: units[c] for c in cols[1:]}
+    res = meta.get("resolution")
+    if res is not None:
+        if not isinstance(res, Mapping):
+            raise _fail(source, None, None, f"resolution: expected {{column: step}}, got {res!r}")
+        for c, r in res.items():
+            if c not in cols[1:]:
+                raise _fail(source, c, None, f"missing column (named in 'resolution'; "
+                            f"columns: {cols})")
+            if isinstance(r, bool) or not isinstance(r, (int, float)) or not (
+                    np.isfinite(r) and r > 0):
+                raise _fail(source, c, None, f"resolution: expected a number > 0 (the "
+                            f"smallest step of the column, in its unit), got {r!r}")
     if win is None:
         win = default_nominal_window(t)
     meta["nominal_window"] = list(win)
@@ -466,15 +484,28 @@ def _header_units(header: list[str], src: str) -> tuple[list[str], dict[str, str
 
 
 def _datetime_seconds(values: pd.Series, src: str, column: str) -> tuple[np.ndarray, str]:
-    """ISO date-times -> seconds since the first one; also the first one as ISO text."""
-    parsed = pd.to_datetime(values, format="ISO8601", errors="coerce")
+    """ISO date-times -> seconds since the first one; also the first one as ISO text.
+
+    Stamps with UTC offsets (``+03:00``, ``Z``) are read as the instants they
+    name, so a logger that changes its offset at a daylight-saving switch keeps
+    an increasing clock; stamps with and without an offset in one column are
+    an error (the naive ones have no defined instant)."""
+    text = values.astype(str).str.strip()
+    aware = text.str.contains(r"(?:Z|[+-]\d\d:?\d\d)$", regex=True).to_numpy()
+    if aware.any() and not aware.all():
+        i = int(np.flatnonzero(aware != aware[0])[0])
+        raise _fail(src, column, i, f"{values.iloc[i]!r} {'has a' if aware[i] else 'has no'} "
+                    f"UTC offset, unlike row 0 ({values.iloc[0]!r}): write every time with "
+                    f"an offset or none")
+    parsed = pd.to_datetime(values, format="ISO8601", errors="coerce", utc=bool(aware.all()))
     bad = parsed.isna().to_numpy()
     if bad.any():
         i = int(np.flatnonzero(bad)[0])
         raise _fail(src, column, i, f"not an ISO date-time: {values.iloc[i]!r}")
     ns = parsed.to_numpy(dtype="datetime64[ns]")
     sec = (ns - ns[0]) / np.timedelta64(1, "s")
-    return sec.astype(float), pd.Timestamp(ns[0]).isoformat()
+    first = pd.Timestamp(text.iloc[0]) if aware.all() else pd.Timestamp(ns[0])
+    return sec.astype(float), first.isoformat()
 
 
 class ClockGrid(NamedTuple):
@@ -739,6 +770,12 @@ def read_csv(path: str | Path, *, sep: str | None = None, columns: list[str] | N
     >>> rec.time.tolist(), rec.frame["Pressure"].tolist(), rec.meta["held_samples"]
     ([0.0, 1.0, 2.0, 3.0, 4.0], [1.0, 1.5, 1.5, 1.0, 1.5], 1)
     """
+    if columns is not None and (isinstance(columns, str) or not all(
+            isinstance(c, str) for c in columns)):
+        raise TypeError(f"columns: expected a list of column names, got {columns!r}")
+    if rename is not None and not (isinstance(rename, Mapping) and all(
+            isinstance(k, str) and isinstance(v, str) for k, v in rename.items())):
+        raise TypeError(f"rename: expected a dict {{old name: new name}}, got {rename!r}")
     path = Path(path)
     src = str(path)
     if not path.exists():
@@ -778,9 +815,15 @@ def read_csv(path: str | Path, *, sep: str | None = None, columns: list[str] | N
             raise ValueError(f"{side}: not a UTF-8 text file") from None
         if not isinstance(meta, dict):
             raise ValueError(f"{side}: expected a JSON object")
+        for key in ("units", "resolution"):
+            v = meta.get(key)
+            if v is not None and not isinstance(v, dict):
+                raise ValueError(f"{side}: '{key}': expected an object {{column: ...}}, "
+                                 f"got {v!r}")
         inferred = False
     else:
         inferred = True
+    window_given = meta.get("nominal_window") is not None
     if header_units:
         side_units = {c: UNIT_ALIASES.get(u, u) if isinstance(u, str) else u
                       for c, u in dict(meta.get("units") or {}).items()}
@@ -795,6 +838,9 @@ def read_csv(path: str | Path, *, sep: str | None = None, columns: list[str] | N
                          for v, raw in zip(t_num.to_numpy(dtype=float), frame["time"],
                                            strict=True)]
     notes: list[str] = []
+    if "datetime" in header[1:] and "time" not in header:
+        raise _fail(src, "datetime", None, "'datetime' must be the first column (it is the "
+                    "time column when there is no 'time')")
     if header and header[0] == "datetime" and "time" not in header:
         if len(frame) == 0:
             raise _fail(src, None, None, "no data (an empty recording)")
@@ -810,15 +856,21 @@ def read_csv(path: str | Path, *, sep: str | None = None, columns: list[str] | N
         if header and header[0] == "time":
             frame = frame[["time", *[c for c in columns if c != "time"]]]
     if rename:
+        kept = [c for c in frame.columns if c not in rename]
+        for old_name, new_name in rename.items():
+            if new_name in kept or list(rename.values()).count(new_name) > 1:
+                raise _fail(src, old_name, None, f"rename to {new_name!r}: that name is "
+                            f"already taken (columns: {list(frame.columns)})")
         frame = frame.rename(columns=rename)
-        if "units" in meta:
-            meta["units"] = {rename.get(c, c): u for c, u in meta["units"].items()}
+        for key in ("units", "resolution"):
+            if key in meta and meta[key] is not None:
+                meta[key] = {rename.get(c, c): u for c, u in meta[key].items()}
     if units:
         units = {(rename or {}).get(c, c): u for c, u in units.items()}
         meta["units"] = {**{c: u for c, u in units.items() if c in frame.columns},
                          **(meta.get("units") or {})}
     frame, meta, held = _resample(frame, meta, src, notes)
-    if nominal_rows is not None and meta.get("nominal_window") is None:
+    if nominal_rows is not None and meta.get("nominal_window") is None and len(held):
         if not isinstance(nominal_rows, int) or isinstance(nominal_rows, bool) or nominal_rows < 2:
             raise ValueError(f"nominal_rows: expected an int >= 2, got {nominal_rows!r}")
         if nominal_rows > len(held):
@@ -826,13 +878,27 @@ def read_csv(path: str | Path, *, sep: str | None = None, columns: list[str] | N
                         f"{len(held)} rows of the file")
         meta["nominal_window"] = [float(held[0]), float(held[nominal_rows - 1])]
     df, meta = _validate(frame, meta, src, sidecar=not inferred)
+    win = (f"first {nominal_rows} rows" if nominal_rows is not None else "first 20 %")
     if inferred:
-        win = (f"first {nominal_rows} rows" if nominal_rows is not None else "first 20 %")
         warnings.warn(f"{src}: no sidecar {side.name}; sample time inferred as "
                       f"{meta['sample_time']:.6g} s, nominal window = {win} "
                       f"{meta['nominal_window']}", UserWarning, stacklevel=2)
+    elif not window_given:
+        w0, w1 = meta["nominal_window"]
+        warnings.warn(f"{side}: no 'nominal_window'; nominal window = {win} "
+                      f"[{w0:g}, {w1:g}] s: make sure it holds no fault",
+                      UserWarning, stacklevel=2)
     for note in notes:
         warnings.warn(note, UserWarning, stacklevel=2)
+    w0, w1 = meta["nominal_window"]
+    inside = [(a, b) for a, b in meta.get("gaps") or [] if a < w1 and b > w0]
+    if inside:
+        lost = sum(min(b, w1) - max(a, w0) for a, b in inside)
+        a, b = max(inside, key=lambda g: g[1] - g[0])
+        warnings.warn(f"{src}: the nominal window {[w0, w1]} s holds {len(inside)} gap(s) of "
+                      f"the clock ({lost:g} s of its {w1 - w0:g} s; the longest from {a:g} to "
+                      f"{b:g} s): its levels and noise come from the samples around them; make "
+                      f"sure no fault starts inside it", UserWarning, stacklevel=2)
     return Recording(df, meta)
 
 
@@ -880,7 +946,8 @@ def _resample(frame: pd.DataFrame, meta: dict[str, Any], src: str, notes: list[s
               if gaps else "no gap marked")
     moved = (f", {g.moved} sample(s) stamped like the one before put on the next grid point"
              if g.moved else "")
-    kind = "median step" if step == float(np.median(d[d > 0])) else "least-squares step"
+    kind = ("median step" if np.isclose(step, float(np.median(d[d > 0])), rtol=1e-9, atol=0)
+            else "least-squares step")
     notes.append(f"{src}: uneven clock resampled to its {kind} {step!r} s: "
                  f"{held} single missing sample(s) held, {marked}{moved}")
     return grid, meta, t

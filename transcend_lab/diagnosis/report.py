@@ -101,18 +101,25 @@ def format_identification(identification: list[dict[str, Any]],
     sig = list(signals) if signals else sorted({s for e in identification
                                                 for s in e.get("rms_sigma", {})})
     lines = [f"identification ({over}residual RMS in noise sigmas):"]
+    sizes = [_num(e.get("size_estimate")) for e in identification]
+    ivals = []
+    for e in identification:
+        iv = e.get("size_interval") or [None, None]
+        ivals.append(f"[{_num(iv[0])}, {_num(iv[1])}]" if iv[0] is not None else "-")
+    # column widths: the usual ones, wider where a number needs it (0.00117 [0.00100, 1.00])
     unit_w = max([4] + [len(e.get("size_unit") or "-") for e in identification])
-    head = (f"rank  {'fault':<10}  {'size':<6} {'95 % interval':<16} {'unit':<{unit_w}}  "
-            f"{'dAIC':<8} " + "".join(f"{s:<6} " for s in sig) + "result")
+    fault_w = max([10] + [len(e["fault"]) for e in identification])
+    size_w = max([6] + [len(v) for v in sizes])
+    iv_w = max([16] + [len(v) for v in ivals])
+    head = (f"rank  {'fault':<{fault_w}}  {'size':<{size_w}} {'95 % interval':<{iv_w}} "
+            f"{'unit':<{unit_w}}  {'dAIC':<8} " + "".join(f"{s:<6} " for s in sig) + "result")
     lines.append(head)
     for i, e in enumerate(identification, 1):
-        iv = e.get("size_interval") or [None, None]
-        ivs = f"[{_num(iv[0])}, {_num(iv[1])}]" if iv[0] is not None else "-"
         rms = e.get("rms_sigma", {})
         cells = "".join(f"{(f'{rms[s]:.1f}' if s in rms else '-'):<6} " for s in sig)
         verdict = "rejected" if e.get("rejected") else "accepted"
-        lines.append(f"{i:>4}  {e['fault']:<10}  {_num(e.get('size_estimate')):<6} "
-                     f"{ivs:<16} {(e.get('size_unit') or '-'):<{unit_w}}  "
+        lines.append(f"{i:>4}  {e['fault']:<{fault_w}}  {sizes[i - 1]:<{size_w}} "
+                     f"{ivals[i - 1]:<{iv_w}} {(e.get('size_unit') or '-'):<{unit_w}}  "
                      f"{_num(e.get('delta_score')):<8} {cells}{verdict}")
     top = identification[0]
     if top.get("indistinguishable_from") and not top.get("rejected"):

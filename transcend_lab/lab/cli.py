@@ -210,12 +210,14 @@ def run_diagnose(path: str | os.PathLike[str], as_json: bool = False, *,
     import warnings
 
     from .. import pipeline
-    from ..core.recording import read_csv
+    from ..core.recording import Recording, read_csv
     from ..model.loader import ModelFile
 
     out = sys.stdout if stdout is None else stdout
     err = sys.stderr if stderr is None else stderr
     p = Path(path)
+    if sep in ("\\t", "tab"):       # a shell passes --sep '\t' as two characters
+        sep = "\t"
     try:
         with warnings.catch_warnings(record=True) as caught:
             warnings.simplefilter("always")
@@ -230,7 +232,9 @@ def run_diagnose(path: str | os.PathLike[str], as_json: bool = False, *,
                 run = pipeline.diagnose_recording(p, model=spec, assumptions=assumptions,
                                                   identify=identify)
             elif sep is not None:
-                run = pipeline.diagnose_recording(read_csv(p, sep=sep), model=spec,
+                rec = read_csv(p, sep=sep)
+                rec = Recording(rec.frame, {**rec.meta, "origin": str(p)})  # names p in errors
+                run = pipeline.diagnose_recording(rec, model=spec,
                                                   assumptions=assumptions,
                                                   identify=identify)
             else:

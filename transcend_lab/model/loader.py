@@ -56,6 +56,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from ..core.recording import KNOWN_UNITS, UNIT_ALIASES
 from .bondgraph import BondGraph
 from .tcg import TemporalCausalGraph
 
@@ -64,6 +65,13 @@ __all__ = ["load_model", "ModelFile", "model_from_dict"]
 _TOP_KEYS = {"system", "junctions", "elements", "bonds", "fast", "couplings", "aggregates",
              "sensors", "faults", "recording", "monitor"}
 _SENSOR_KEYS = {"name", "variable", "column", "unit", "resolution"}
+_ENTRY_KEYS = {"junctions": {"kind", "name", "label"},
+               "elements": {"kind", "name", "param", "conductance"},
+               "couplings": {"variable", "element", "gain"},
+               "aggregates": {"label", "storages", "internal"},
+               "sensors": _SENSOR_KEYS}
+_SYSTEM_KEYS = {"name", "description", "source"}
+_RECORDING_KEYS = {"sep", "nominal_rows"}
 
 
 @dataclass(frozen=True)
@@ -118,11 +126,35 @@ def _where(origin: str, key: str) -> str:
 
 
 def _table_list(data: Mapping[str, Any], key: str, origin: str) -> list[dict[str, Any]]:
+    """The list of tables under ``key``; an entry's unknown key is an error (a typo
+    such as ``parm`` would otherwise drop a fault candidate without a word)."""
     v = data.get(key, [])
     if not isinstance(v, list) or not all(isinstance(x, dict) for x in v):
         raise ValueError(f"{_where(origin, key)}: expected a list of tables "
                          f"({{kind = ..., name = ...}}), got {v!r}")
+    allowed = _ENTRY_KEYS[key]
+    for i, entry in enumerate(v):
+        extra = set(entry) - allowed
+        if extra:
+            raise ValueError(f"{origin}: {key}[{i}]: unknown key(s) {sorted(extra)}; "
+                             f"expected {sorted(allowed)}")
     return v
+
+
+def _recording_table(table: Mapping[str, Any], origin: str) -> dict[str, Any]:
+    """The ``[recording]`` table, checked: ``sep`` one character, ``nominal_rows`` >= 2."""
+    extra = set(table) - _RECORDING_KEYS
+    if extra:
+        raise ValueError(f"{origin}: [recording]: unknown key(s) {sorted(extra)}; expected "
+                         f"{sorted(_RECORDING_KEYS)}")
+    sep = table.get("sep")
+    if sep is not None and not (isinstance(sep, str) and len(sep) == 1):
+        raise ValueError(f"{origin}: [recording]: 'sep' expected one character, got {sep!r}")
+    rows = table.get("nominal_rows")
+    if rows is not None and (isinstance(rows, bool) or not isinstance(rows, int) or rows < 2):
+        raise ValueError(f"{origin}: [recording]: 'nominal_rows' expected an integer >= 2, "
+                         f"got {rows!r}")
+    return dict(table)
 
 
 def _string(entry: Mapping[str, Any], key: str, where: str, required: bool = True) -> str | None:
@@ -148,9 +180,12 @@ def model_from_dict(data: Mapping[str, Any], origin: str = "<model>") -> ModelFi
     Raises
     ------
     ValueError
-        Naming ``origin`` and the key (and entry) at fault, for an unknown key,
-        a missing field, a bond to an unknown element, a causal conflict, a sensor
-        on an unknown variable, a fault parameter no element carries.
+        Naming ``origin`` and the key (and entry) at fault, for an unknown key
+        (at the top, in ``[system]``, ``[recording]`` or any entry), a missing
+        field, a bond to an unknown element, a causal conflict, a sensor on an
+        unknown variable or in an unknown unit, a fault parameter no element
+        carries, a bad ``[recording]`` value.  The ``[monitor]`` fields are
+        checked by :func:`transcend_lab.load_model`, which knows the monitor.
     """
     system = data.get("system", {})
     if isinstance(system, dict) and set(system) & (_TOP_KEYS - {"system"}):
@@ -169,6 +204,10 @@ def model_from_dict(data: Mapping[str, Any], origin: str = "<model>") -> ModelFi
     system = data.get("system", {})
     if not isinstance(system, dict):
         raise ValueError(f"{origin}: [system] expected a table")
+    extra = set(system) - _SYSTEM_KEYS
+    if extra:
+        raise ValueError(f"{origin}: [system]: unknown key(s) {sorted(extra)}; expected "
+                         f"{sorted(_SYSTEM_KEYS)}")
     name = _string(system, "name", f"{origin}: [system]")
     bg = BondGraph()
     try:
@@ -213,16 +252,16 @@ def model_from_dict(data: Mapping[str, Any], origin: str = "<model>") -> ModelFi
         raise ValueError(f"{origin}: sensors: expected at least one sensor")
     for i, s in enumerate(sensors):
         where = f"{origin}: sensors[{i}]"
-        extra = set(s) - _SENSOR_KEYS
-        if extra:
-            raise ValueError(f"{where}: unknown key(s) {sorted(extra)}; expected "
-                             f"{sorted(_SENSOR_KEYS)}")
         sname = str(_string(s, "name", where))
         if sname in columns:
             raise ValueError(f"{where}: sensor {sname!r} declared twice")
         bg.add_sensor(sname, str(_string(s, "variable", where)))
         columns[sname] = _string(s, "column", where, required=False) or sname
-        units[sname] = _string(s, "unit", where, required=False) or "1"
+        unit = _string(s, "unit", where, required=False) or "1"
+        if UNIT_ALIASES.get(unit, unit) not in KNOWN_UNITS:
+            raise ValueError(f"{where}: unknown unit {unit!r}; expected one of "
+                             f"{sorted(KNOWN_UNITS)}")
+        units[sname] = unit
         if "resolution" in s:
             r = s["resolution"]
             if isinstance(r, bool) or not isinstance(r, (int, float)) or not r > 0:
@@ -232,6 +271,10 @@ def model_from_dict(data: Mapping[str, Any], origin: str = "<model>") -> ModelFi
     if faults is not None:
         if not isinstance(faults, list) or not all(isinstance(f, str) for f in faults):
             raise ValueError(f"{origin}: faults: expected a list of parameter names")
+        if not faults:
+            raise ValueError(f"{origin}: faults: expected at least one parameter name (an "
+                             f"empty list leaves no fault candidates; leave the key out to "
+                             f"keep every param)")
         bad = sorted(set(faults) - params)
         if bad:
             raise ValueError(f"{origin}: faults: {bad} are not the param of any element "
@@ -250,8 +293,9 @@ def model_from_dict(data: Mapping[str, Any], origin: str = "<model>") -> ModelFi
     for key in ("recording", "monitor"):
         if not isinstance(data.get(key, {}), dict):
             raise ValueError(f"{origin}: [{key}] expected a table")
+    recording = _recording_table(data.get("recording", {}), origin)
     return ModelFile(name=str(name), tcg=tcg, bond_graph=bg, fast=tuple(fast), columns=columns,
-                     units=units, resolution=resolution, recording=dict(data.get("recording", {})),
+                     units=units, resolution=resolution, recording=recording,
                      monitor=dict(data.get("monitor", {})),
                      description=str(system.get("description", "")),
                      source=str(system.get("source", "")))
@@ -284,6 +328,8 @@ def load_model(path: str | Path) -> ModelFile:
     transcend_lab.model.bondgraph.BondGraph : what the file describes.
     """
     path = Path(path)
+    if path.is_dir():
+        raise ValueError(f"{path}: is a folder, expected a .toml model file")
     if not path.is_file():
         raise FileNotFoundError(f"{path}: no such model file")
     try:

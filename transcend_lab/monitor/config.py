@@ -21,7 +21,8 @@ from ..core.checks import is_int as _is_int
 from ..core.checks import is_real as _is_real
 from ..signals.arl import glr_threshold
 
-__all__ = ["MonitorConfig", "ARL_INFLATION", "arl_inflation", "samples_per_step", "BASELINES",
+__all__ = ["MonitorConfig", "ARL_INFLATION", "arl_inflation", "samples_per_step", "step_mismatch",
+           "BASELINES",
            "OUTLIER_CLIP"]
 
 #: Predictors of the nominal value the residual is taken against (docs/signals.md
@@ -260,6 +261,12 @@ class MonitorConfig:
         sample time (:meth:`at`; ``slope_s`` may be a per-signal mapping).
         None (default): the sample count applies.  :meth:`paper_seconds` sets
         all six to the paper's values at 50 Hz.
+    median_min_length : int, default 1
+        The fewest samples of a median whose length comes from ``median_s``
+        (odd).  :meth:`paper_seconds` sets 3 when no median is given: the
+        paper's median removes single-sample spikes, which a sensor makes at any
+        rate, and a median of one or two samples removes none (below 25 Hz the
+        paper's 0.1 s would be that).  Cleared by :meth:`at`.
     resolution : 'auto', float, mapping or None, default 'auto'
         Sensor resolution (quantisation step, signal units): the GLR sigma is
         never below ``resolution / sqrt(12)``, the standard deviation of the
@@ -333,6 +340,7 @@ class MonitorConfig:
     zero_slope_s: float | None = None
     jump_pre_s: float | None = None
     jump_post_s: float | None = None
+    median_min_length: int = 1
     # -- real sensors (docs/signals.md section 12) ------------------------------------
     resolution: str | float | Mapping[str, float] | None = "auto"
     baseline: str = "constant"
@@ -363,6 +371,9 @@ class MonitorConfig:
         m = self.median_length
         if not _is_int(m) or m < 1 or m % 2 == 0:
             raise ValueError(f"median_length: expected an odd int >= 1, got {m!r}")
+        m = self.median_min_length
+        if not _is_int(m) or m < 1 or m % 2 == 0:
+            raise ValueError(f"median_min_length: expected an odd int >= 1, got {m!r}")
         pos_real("step_time", " (seconds)")
         pos_real("false_alarm_interval", " (seconds)")
         if self.threshold is not None:
@@ -426,10 +437,11 @@ class MonitorConfig:
             object.__setattr__(self, "signals", tuple(s))
         for name in ("median_s", "glr_window_s", "zero_slope_s", "jump_pre_s", "jump_post_s"):
             v = getattr(self, name)
+            positive = name == "glr_window_s"
             if v is not None and (not _is_real(v) or float(v) < 0
-                                  or (float(v) == 0 and name in ("glr_window_s",))):
-                raise ValueError(f"{name}: expected a finite number of seconds >= 0 or None, "
-                                 f"got {v!r}")
+                                  or (float(v) == 0 and positive)):
+                raise ValueError(f"{name}: expected a finite number of seconds "
+                                 f"{'> 0' if positive else '>= 0'} or None, got {v!r}")
         if self.slope_s is not None:
             object.__setattr__(self, "slope_s", _check_per_signal(
                 "slope_s", self.slope_s, lambda v: _is_real(v) and v > 0,
@@ -508,7 +520,7 @@ class MonitorConfig:
         >>> (c.at(0.02).glr_window, c.at(0.02).median_length, c.at(0.02).zero_slope_count)
         (250, 5, 12)
         >>> (c.at(1.0).glr_window, c.at(1.0).median_length, c.at(1.0).slope_length)
-        (5, 1, 2)
+        (5, 3, 2)
         >>> MonitorConfig().at(1.0).glr_window             # no seconds given: samples
         250
         """
@@ -521,7 +533,8 @@ class MonitorConfig:
 
         if self.median_s is not None:
             m = float(self.median_s) / dt
-            kw["median_length"] = max(1, 2 * int(round((m - 1) / 2 + 1e-9)) + 1)
+            kw["median_length"] = max(self.median_min_length,
+                                      2 * int(round((m - 1) / 2 + 1e-9)) + 1)
         if self.glr_window_s is not None:
             kw["glr_window"] = n(self.glr_window_s, 1)
         if self.slope_s is not None:
@@ -541,7 +554,7 @@ class MonitorConfig:
         if not kw:
             return self
         kw.update(median_s=None, glr_window_s=None, slope_s=None, zero_slope_s=None,
-                  jump_pre_s=None, jump_post_s=None)
+                  jump_pre_s=None, jump_post_s=None, median_min_length=1)
         try:
             return replace(self, **kw)
         except ValueError as err:
@@ -568,11 +581,17 @@ class MonitorConfig:
         5.0
         >>> MonitorConfig.paper_seconds(median_length=3).at(0.1).median_length
         3
+        >>> [MonitorConfig.paper_seconds().at(dt).median_length for dt in (0.01, 0.02, 0.1, 1.0)]
+        [11, 5, 3, 3]
+        >>> MonitorConfig.paper_seconds(median_s=1.0).at(1.0).median_length   # given: as given
+        1
         >>> MonitorConfig.paper_seconds().at(0.02) == MonitorConfig()
         True
         """
         base: dict[str, Any] = dict(median_s=0.1, glr_window_s=5.0, slope_s=0.5,
                                     zero_slope_s=0.24, jump_pre_s=1.0, jump_post_s=6.0)
+        if "median_s" not in overrides and "median_length" not in overrides:
+            base["median_min_length"] = 3    # a spike is one sample at any rate
         for count, seconds in SECONDS_FIELDS.items():
             if count in overrides:
                 base.pop(seconds)
@@ -609,17 +628,32 @@ STEP_TOLERANCE: float = 0.01
 
 
 def samples_per_step(step_time: float, dt: float) -> int:
-    """Samples per diagnosis step; ``step_time`` must be a whole multiple of ``dt`` [s].
+    """Samples per diagnosis step of ``step_time`` [s] at the sample time ``dt`` [s].
 
-    Within :data:`STEP_TOLERANCE` of a whole multiple it is rounded to it, so the
-    step is ``spt * dt`` in the recording's clock.
+    The nearest whole number of samples, at least one: the step is ``spt * dt``
+    in the recording's clock.  A step within :data:`STEP_TOLERANCE` of a whole
+    multiple of ``dt`` keeps its length; otherwise it becomes the nearest whole
+    multiple (a 2 s logger diagnoses every 2 s, a 0.3 s one every 0.9 s), which
+    :func:`step_mismatch` lets the caller say.
 
     >>> samples_per_step(1.0, 0.02), samples_per_step(1.0, 1.0004)
     (50, 1)
+    >>> samples_per_step(1.0, 2.0), samples_per_step(1.0, 0.3)
+    (1, 3)
     """
-    s = step_time / dt
-    spt = int(round(s))
-    if spt < 1 or abs(spt - s) > STEP_TOLERANCE * s:
-        raise ValueError(f"step_time: expected a whole multiple of the sample time {dt} s, "
-                         f"got {step_time} s")
-    return spt
+    return max(1, int(round(step_time / dt)))
+
+
+def step_mismatch(step_time: float, dt: float) -> str | None:
+    """Why the diagnosis step differs from ``step_time`` at sample time ``dt``, or None.
+
+    >>> step_mismatch(1.0, 0.02) is None
+    True
+    >>> step_mismatch(1.0, 0.3)[-36:]
+    'diagnosis steps of 0.9 s (3 samples)'
+    """
+    spt = samples_per_step(step_time, dt)
+    if abs(spt * dt - step_time) <= STEP_TOLERANCE * step_time:
+        return None
+    return (f"step_time {step_time:g} s is not a whole multiple of the sample time {dt:g} s: "
+            f"diagnosis steps of {spt * dt:g} s ({spt} sample{'s' if spt > 1 else ''})")

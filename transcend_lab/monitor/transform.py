@@ -29,7 +29,7 @@ import numpy as np
 import pandas as pd
 
 from ..core.recording import check_samples, default_nominal_window, gap_mask
-from .config import MonitorConfig, samples_per_step
+from .config import MonitorConfig, samples_per_step, step_mismatch
 from .signal import SignalMonitorResult, monitor_signal
 from .trace import COLUMNS, SymbolTrace, empty_frame
 
@@ -122,7 +122,16 @@ def signal_to_symbol(recording: Any, config: MonitorConfig | None = None) -> Sym
                          f"{given_res!r}")
     lo = int(np.searchsorted(t, w0 - dt / 2))
     hi = int(np.searchsorted(t, w1 + dt / 2))
+    after = len(t) - hi
+    window = cfg.at(dt).glr_window
+    if after < window:
+        warnings.warn(f"signal_to_symbol: only {after} sample(s) ({after * dt:g} s) after the "
+                      f"nominal window, fewer than the GLR window of {window}: a change there "
+                      f"can hardly be detected", UserWarning, stacklevel=2)
     spt = samples_per_step(cfg.step_time, dt)
+    mismatch = step_mismatch(cfg.step_time, dt)
+    if mismatch is not None:
+        warnings.warn(mismatch, UserWarning, stacklevel=2)
 
     results: dict[str, SignalMonitorResult] = {}
     for c in names:
