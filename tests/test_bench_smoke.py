@@ -148,3 +148,80 @@ def test_adwin_adapter_flags_a_large_step():
     x[1000:] += 3.0
     a = peers.adwin_first_alarm(x, 0.002)
     assert a is not None and 1000 <= a < 1100
+
+
+# --- the independent plant of the cross-check benchmark (bench/independent_plant.py) ----
+
+
+def test_crosscheck_module_follows_protocol():
+    test_module_imports_and_follows_protocol("bench_crosscheck")
+    from bench import bench_crosscheck
+
+    jobs = bench_crosscheck.recording_set(quick=False)
+    assert len(jobs) == 34
+    assert len(bench_crosscheck.recording_set(quick=True)) < 10
+
+
+def test_independent_plant_imports_nothing_of_the_package():
+    import ast
+    from pathlib import Path
+
+    from bench import independent_plant
+
+    tree = ast.parse(Path(independent_plant.__file__).read_text())
+    imported = [a.name for n in ast.walk(tree) if isinstance(n, ast.Import) for a in n.names]
+    imported += [n.module or "" for n in ast.walk(tree) if isinstance(n, ast.ImportFrom)]
+    assert not [m for m in imported if m.startswith(("transcend_lab", "bench"))]
+
+
+def test_independent_plant_nominal_steady_state_is_sensible():
+    from bench import independent_plant as ip
+
+    v = ip.validate_steady_state()
+    n = v["numbers"]
+    assert v["ok"], {k: c for k, c in v["checks"].items() if not c["ok"]}
+    # docs/cooling_model.md section 6, with this implementation's own inventory
+    assert n["T1"] == pytest.approx(88.90, abs=0.5)
+    assert n["T2"] == pytest.approx(89.06, abs=0.5)
+    assert n["T_m"] > n["T2"] > n["T1"] > n["T_r"]          # heat flows metal -> radiator
+    assert n["Q_Lps"] == pytest.approx(0.530, abs=0.02)
+    assert n["x"] == pytest.approx(0.255, abs=0.02)
+    assert n["P2"] - n["P1"] == pytest.approx(0.99, abs=0.2)
+    assert 170.0 < n["P1"] < 190.0 and n["P_top_kPa"] < n["P1"]
+    assert abs(n["heat_balance_W"]) < 1.0
+    assert n["Q_jacket_W"] == pytest.approx(n["Q_rad_W"] + n["Q_housing_W"], rel=1e-6)
+    assert n["max_abs_rhs"] < 1e-6
+
+
+def _independent_recording(tmp_path, scenario, duration):
+    from bench import independent_plant as ip
+
+    frame, meta = ip.simulate(scenario, seed=0, sample_time=0.02, duration=duration)
+    path = ip.write_recording(tmp_path / f"{scenario}_s0", frame, meta)
+    assert path.read_text().splitlines()[0] == "time,T1,T2,P1,P2"
+    assert sorted(path.parent.glob(f"{scenario}_s0.*")) == [path, path.with_suffix(".json")]
+    return path, meta
+
+
+def test_independent_large_leak_diagnosed_from_csv(tmp_path):
+    from transcend_lab.pipeline import diagnose_recording
+
+    path, meta = _independent_recording(tmp_path, "large_leak", 30.0)
+    assert meta["fault"]["name"] == "Rleak-" and meta["fault"]["size"] == 8.0
+    run = diagnose_recording(path)
+    assert run.recording.meta["fault"]["time"] == 15.0         # the sidecar was read
+    out = run.to_json()
+    assert 15.0 <= out["detected_at"] <= 15.5
+    assert "Rleak-" in out["candidates"]
+    best = out["identification"][0]
+    assert best["fault"] == "Rleak-" and not best["rejected"]
+    assert best["size_estimate"] == pytest.approx(8.0, rel=0.10)
+
+
+def test_independent_nominal_run_gives_no_alarm(tmp_path):
+    from transcend_lab.pipeline import diagnose_recording
+
+    path, meta = _independent_recording(tmp_path, "nominal", 60.0)
+    assert meta["fault"] is None
+    out = diagnose_recording(path).to_json()
+    assert out["detected_at"] is None and out["candidates"] == []
