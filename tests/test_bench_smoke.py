@@ -225,3 +225,29 @@ def test_independent_nominal_run_gives_no_alarm(tmp_path):
     assert meta["fault"] is None
     out = diagnose_recording(path).to_json()
     assert out["detected_at"] is None and out["candidates"] == []
+
+
+def test_independent_small_leak_is_ranked_first_with_the_onset_profiled(tmp_path):
+    """Seed 0 of the independent plant's small leak (1.5 mm from 15 s): the starting scan's
+    2 mm leak fits best at the end of the onset range, and a size search held near that
+    onset walked back 0.4 s per pass, so the start of ``Rleak-`` left chi2 6829 (about 350
+    at the true onset), its fit ended in the ramp-onset valley at 362.6 and the top-tank
+    leak (346.1) ranked first.  With each trial's onset searched over the whole (2 s) range
+    the start is 354 and ``Rleak-`` fits better than ``Rleak_rad-``."""
+    from transcend_lab.pipeline import diagnose_recording
+    from transcend_lab.systems.cooling.identification import fit, ranking
+    from transcend_lab.systems.cooling.identification.calibration import calibrate
+    from transcend_lab.systems.cooling.identification.fault_models import fault_model
+
+    path, meta = _independent_recording(tmp_path, "small_leak", 60.0)
+    run = diagnose_recording(path)
+    best = run.result.identification[0]
+    assert best["fault"] == "Rleak-" and not best["rejected"], best
+    assert best["size_interval"][0] <= 1.5 <= best["size_interval"][1]
+    rec = run.recording
+    onset, win, _ = ranking._window(rec, run.result, run.trace, ranking.WINDOW)
+    cal = calibrate(rec, None, None)
+    data = ranking._data(rec, cal, onset, win)
+    start = fit.candidate_start(cal, fault_model("Rleak-", cal.opening), data, longer=False)
+    assert start.cost < 1.1 * data.ybar.size, start.cost          # at the noise: ~350 on 380
+    assert abs(start.start[2] - meta["fault"]["time"]) < 0.2       # the onset found, 15 s

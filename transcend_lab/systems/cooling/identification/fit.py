@@ -35,6 +35,7 @@ from .settings import (
     FIT_SIMS,
     FTOL,
     MODEL_UNCERTAINTY,
+    PROFILE_ONSET_RANGE,
     SIGNALS,
     START_GAUGES,
     START_ITER,
@@ -399,7 +400,12 @@ def _start(prob: _Problem) -> tuple[float, float, float, float]:
     step 2 if that one won (:func:`longer_ramps`).
 
     The onset of every trial is found by a grid search (it needs no
-    simulation): over its whole range in the scan, near the scan's best after.
+    simulation): over its whole range in the scan and, where that range is at
+    most :data:`~.settings.PROFILE_ONSET_RANGE` long, in the size searches too
+    (size and onset trade off: a leak scanned a third too large starts late,
+    and a size search held near that onset walked back 0.4 s per pass and
+    ended at chi2 6800 for a start of 350 on 380 residuals); near the scan's
+    best onset otherwise.
 
     Size and ramp trade off along a narrow valley (a smaller change over a
     longer ramp): at a scan size a few per cent off, the longest ramp fits
@@ -430,8 +436,14 @@ def _start(prob: _Problem) -> tuple[float, float, float, float]:
                    grid[i + 1] if i + 1 < len(grid) else edge_after))
     ramp, near = ramp0, seen[(th0, ramp0, 0.0)]
 
+    # size and onset trade off (a larger leak a little later): the size search takes each
+    # trial's best onset over the whole range where that is short, else near the scan's
+    lo_on, hi_on = prob.data.onset
+    whole = hi_on - lo_on <= PROFILE_ONSET_RANGE
+
     def size_search(phi: float, th: float, c0: float) -> tuple[float, float]:
-        res = minimize_scalar(lambda t: cost(t, ramp, near, phi), bounds=(a, b),
+        res = minimize_scalar(lambda t: cost(t, ramp, None if whole else near, phi),
+                              bounds=(a, b),
                               method="bounded",
                               options={"xatol": 0.01 * (b - a), "maxiter": START_ITER})
         return (float(res.x), float(res.fun)) if res.fun < c0 else (th, c0)

@@ -81,6 +81,11 @@ BLOCK: float = 0.1
 _SUB = 4                      # fine simulation grid: sample time / _SUB
 _ONSET_GRID = 0.02            # s, grid of the onset search over its whole range
 _ONSET_LOCAL = 0.1            # s, half-width of a local onset search
+#: s: an onset range at most this long is searched whole at every trial of the starting
+#: size search (the profile over the onset); a longer one (a slow fault the GLR dates
+#: seconds before its alarm) only near the scan's best onset (docs/identification.md
+#: section 4)
+PROFILE_ONSET_RANGE = 2.5
 _RAMP0 = 0.05                 # s, the ramp is fitted as log(ramp + _RAMP0)
 _ONSET_WALL = 1e-3            # s: an onset this far outside its range costs one sigma
 _WALL = 1e8                   # residual returned where the plant cannot be integrated
