@@ -455,3 +455,11 @@ def test_clipped_glr_ignores_an_outlier_the_median_lets_through_but_not_a_step()
 def test_default_design_is_one_false_alarm_per_signal_per_year():
     assert MonitorConfig().false_alarm_interval == 365 * 86400.0
     assert MonitorConfig().glr_h(DT) == pytest.approx(19.9, abs=0.05)
+
+
+def test_a_sigma_or_nominal_for_a_signal_not_monitored_is_said_not_ignored():
+    df = _good_frame()
+    with pytest.warns(UserWarning, match=r"config\.sigma: \['Q'\] not among the monitored"):
+        signal_to_symbol(_rec(df, (0, 10)), MonitorConfig(sigma={"A": 0.1, "Q": 1.0}))
+    with pytest.warns(UserWarning, match=r"config\.nominal: \['Q'\] not among the monitored"):
+        signal_to_symbol(_rec(df, (0, 10)), MonitorConfig(nominal={"Q": 1.0}))

@@ -23,6 +23,7 @@ Examples
 from __future__ import annotations
 
 import warnings
+from collections.abc import Mapping
 from typing import Any
 
 import numpy as np
@@ -70,6 +71,12 @@ def _read_input(recording: Any, cfg: MonitorConfig
         if unknown:
             raise ValueError(f"config.jump_signals: {unknown} are not among the monitored "
                              f"signals {names}")
+    for field_name in ("sigma", "nominal"):
+        given = getattr(cfg, field_name)
+        unused = sorted(set(given) - set(names)) if isinstance(given, Mapping) else []
+        if unused:
+            warnings.warn(f"config.{field_name}: {unused} not among the monitored signals "
+                          f"{names}: not used", UserWarning, stacklevel=3)
     if win is None:
         win = default_nominal_window(t)
         warnings.warn("recording: no nominal_window given; using the first 20 % of the record "
