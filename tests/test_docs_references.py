@@ -31,7 +31,8 @@ SECTION_REF = re.compile(
     r"(\d+(?:\s*(?:,|and|-|–)\s*\d+)*)")
 ANCHOR_REF = re.compile(r"((?:[\w-]+/)*[\w-]+\.md)#([\w-]+)")
 #: Files that ``make bench`` / ``make reproduce`` write (git-ignored), named as outputs.
-GENERATED = {"summary.md", "benchmarks/summary.md", "reports/benchmarks/summary.md"}
+GENERATED = {"summary.md", "benchmarks/summary.md", "reports/benchmarks/summary.md",
+             "reports/benchmarks/crosscheck.md"}   # written by `python -m bench crosscheck`
 #: Phrases that point at notes outside the repository.
 OUTSIDE = (
     re.compile(r"research note", re.I),
