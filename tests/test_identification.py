@@ -21,7 +21,13 @@ from transcend_lab.diagnosis import identification as gid
 from transcend_lab.lab.cli import run_diagnose
 from transcend_lab.pipeline import diagnose_recording
 from transcend_lab.systems.cooling import identification as ci
-from transcend_lab.systems.cooling.constants import SENSORS, PlantParams, leak_area
+from transcend_lab.systems.cooling.constants import (
+    FAULT_PARAMETERS,
+    SENSORS,
+    FaultParameter,
+    PlantParams,
+    leak_area,
+)
 from transcend_lab.systems.cooling.testbed.plant import FaultEvent, simulate_plant, steady_state
 from transcend_lab.systems.cooling.testbed.sensors import first_order_lag
 
@@ -112,6 +118,8 @@ def test_budget_ends_a_fit_at_its_last_jacobian():
     ("x_stuck", 0.03, 1.0),                      # a jammed thermostat from its opening
     ("I_ro", 3e6, 0.0),                          # momentum conserved
     ("s_fan", 0.0, 3.0),
+    ("a_leak_up", leak_area(3.0), 0.0),          # the upper-hose hole's loop with P1
+    ("c_air", 1.25, 2.0),                        # P1, P2 see the ramping air charge
 ])
 def test_fast_plant_response_equals_the_testbed_simulator(field, value, ramp):
     p = PlantParams()
@@ -147,10 +155,13 @@ def test_a_leak_that_closes_again_equals_the_testbed_simulator(ramp, close):
 # --------------------------------------------------------------------------- recovery
 
 
-@pytest.mark.parametrize("scenario", ["large_leak", "radiator_clog", "pump_slip"])
+@pytest.mark.parametrize("scenario", ["large_leak", "radiator_clog", "pump_slip",
+                                      "upper_hose_leak", "air_charge_loss"])
 def test_noise_free_data_give_the_injected_size_to_one_percent(scenario):
     sc = tl.testbed.SCENARIOS[scenario]
-    run = _run(scenario, duration=40.0)                 # the symbols of a noisy run
+    # the symbols of a noisy run, with every fault of the plant in the model
+    run = diagnose_recording(tl.testbed.simulate(scenario, seed=0, duration=40.0),
+                             model="cooling_all", identify=False)
     clean = tl.testbed.simulate(scenario, seed=0, duration=40.0, noise_scale=0.0)
     ident = ci.identify(clean, run.result, trace=run.trace, sigma=SIGMA, draws=0)
     top = ident[0]
@@ -230,8 +241,11 @@ def test_a_candidate_that_cannot_explain_the_data_is_rejected(large):
     assert [e["fault"] for e in ident][0] == "Rleak-"
 
 
-def test_faults_the_plant_cannot_take_are_listed_last_and_rejected(large):
+def test_faults_the_plant_cannot_take_are_listed_last_and_rejected(large, monkeypatch):
     run, _ = large
+    # a parameter of the diagnosis model without a plant field (a system extended in its
+    # model first), and a direction the plant cannot take
+    monkeypatch.setitem(FAULT_PARAMETERS, "Crad", FaultParameter(None, None, "not simulated"))
     forced = replace(run.result, candidates=[tl.Fault.parse("Crad+"), tl.Fault.parse("Rleak+"),
                                              tl.Fault.parse("Rleak-")])
     ident = ci.identify(run.recording, forced, trace=run.trace, draws=0)
@@ -240,6 +254,21 @@ def test_faults_the_plant_cannot_take_are_listed_last_and_rejected(large):
     assert rest["Crad+"]["rejected"] and "does not simulate Crad" in rest["Crad+"]["reason"]
     assert "cannot increase" in rest["Rleak+"]["reason"]
     assert rest["Crad+"]["score"] is None
+
+
+def test_the_extended_faults_are_fitted_and_rejected_on_the_large_leak(large):
+    # the two faults outside the paper's set have the large leak's pressure signature
+    # (docs/cooling_model.md section 11); their best fits cannot follow the drain
+    run, _ = large
+    forced = replace(run.result, candidates=[tl.Fault.parse("Crad+"),
+                                             tl.Fault.parse("Rleak_up-"),
+                                             tl.Fault.parse("Rleak-")])
+    ident = ci.identify(run.recording, forced, trace=run.trace)
+    assert ident[0]["fault"] == "Rleak-" and not ident[0]["rejected"]
+    rest = {e["fault"]: e for e in ident[1:]}
+    for f in ("Crad+", "Rleak_up-"):
+        assert rest[f]["rejected"] and rest[f]["score"] is not None, rest[f]
+        assert max(rest[f]["rms_sigma"].values()) > 5.0
 
 
 def test_size_units_are_the_scenarios_units():

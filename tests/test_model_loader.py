@@ -53,7 +53,7 @@ def test_diagnosability_of_the_shipped_models():
 
 
 def test_shipped_names():
-    assert model_names() == ["cooling", "skab", "three_tank"]
+    assert model_names() == ["cooling", "cooling_all", "skab", "three_tank"]
     with pytest.raises(ValueError, match="unknown model 'boiler'"):
         model_path("boiler")
     # tl.load_model takes a shipped name as --model does

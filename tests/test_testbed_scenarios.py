@@ -132,6 +132,12 @@ def test_first_deviation_signs_from_physics():
     # a thermostat stuck closed: the block heats, the housing downstream cools
     assert (tab["thermostat_stuck_closed", "T2"], tab["thermostat_stuck_closed", "T1"]) == \
         ("+", "-")
+    # a hole in the upper hose drains the pocket too; the hot coolant it loses no longer
+    # reaches the radiator, which cools, and so does the block it feeds
+    assert [tab["upper_hose_leak", s] for s in ("T1", "T2", "P1", "P2")] == ["-"] * 4
+    # air lost from the pocket: the pressures fall at once, no flow or heat changes
+    assert [tab["air_charge_loss", s] for s in ("T1", "T2", "P1", "P2")] == \
+        ["0", "0", "-", "-"]
 
 
 @pytest.mark.parametrize("kwargs, match", [

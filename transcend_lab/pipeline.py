@@ -76,6 +76,7 @@ from .model.loader import load_model as _read_model_file
 from .model.tcg import TemporalCausalGraph
 from .monitor import OUTLIER_CLIP, MonitorConfig, SymbolTrace, signal_to_symbol
 from .systems import model_path
+from .systems.cooling.constants import FAULT_PARAMETERS as _COOLING_FAULTS
 from .systems.cooling.constants import SENSORS as _COOLING_SENSORS
 from .systems.cooling.model import JUMP_RESOLUTION, MEDIAN_REACH, cooling_model
 
@@ -470,10 +471,14 @@ def _check_truth(rec: Recording, tcg: TemporalCausalGraph, src: str | None) -> N
     known = set(tcg.params())
     if param in known or param in tcg.fast_params():
         return
-    hint = difflib.get_close_matches(param, sorted(known), n=1)
+    if param in _COOLING_FAULTS and known <= set(_COOLING_FAULTS):
+        # a cooling fault outside the paper's set: the extended model has it
+        said = " (the model 'cooling_all', --model cooling_all, has it)"
+    else:
+        hint = difflib.get_close_matches(param, sorted(known), n=1)
+        said = f" (did you mean {hint[0]!r}?)" if hint else ""
     warnings.warn(f"{src or _source(rec)}: the sidecar's fault {truth['name']!r} (ground "
-                  f"truth) is not a fault of this model"
-                  + (f" (did you mean {hint[0]!r}?)" if hint else "")
+                  f"truth) is not a fault of this model" + said
                   + f"; its fault parameters: {', '.join(sorted(known))}", UserWarning,
                   stacklevel=3)
 
@@ -541,18 +546,23 @@ def resolve_model(model: Any = None, assumptions: Assumptions | str = "robust"
 
     None or ``'cooling'``: the cooling model under ``assumptions``
     (:meth:`Assumptions.model`, :func:`~transcend_lab.systems.cooling.model.cooling_model`);
-    another name: the shipped model file of that system
-    (:func:`transcend_lab.systems.model_path`); a path ending in ``.toml``:
-    :func:`~transcend_lab.model.loader.load_model`; a TCG or a ModelFile is
-    returned as is.
+    ``'cooling_all'``: the same with every fault parameter of the plant
+    (``faults='all'``: the upper-hose leak and the air pocket too); another name: the
+    shipped model file of that system (:func:`transcend_lab.systems.model_path`); a path
+    ending in ``.toml``: :func:`~transcend_lab.model.loader.load_model`; a TCG or a
+    ModelFile is returned as is.
 
     Examples
     --------
     >>> resolve_model('skab').tcg.measurements
     {'Flow': 'Q_out', 'Pressure': 'P'}
+    >>> sorted(map(str, resolve_model('cooling_all').params()))[:3]
+    ['Crad', 'Grad', 'Hpump']
     """
     if model is None or (isinstance(model, str) and model == "cooling"):
         return Assumptions.named(assumptions).model()
+    if isinstance(model, str) and model == "cooling_all":
+        return Assumptions.named(assumptions).model(faults="all")
     if isinstance(model, (TemporalCausalGraph, ModelFile)):
         return model
     if isinstance(model, (str, os.PathLike)):
@@ -599,9 +609,10 @@ def load_model(path: str | os.PathLike[str]) -> ModelFile:
     """
     if isinstance(path, str) and not os.path.exists(path) and not path.lower().endswith(
             ".toml") and os.sep not in path and "/" not in path:
-        if path == "cooling":
-            raise ValueError("model: 'cooling' is built in Python, not read from a file: "
-                             "tl.cooling_model()")
+        if path in ("cooling", "cooling_all"):
+            raise ValueError(f"model: {path!r} is built in Python, not read from a file: "
+                             "tl.cooling_model()" + (" with faults='all'"
+                                                     if path == "cooling_all" else ""))
         path = model_path(path)
     spec = _read_model_file(path)
     model_monitor_config(spec)

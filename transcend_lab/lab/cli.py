@@ -162,8 +162,9 @@ def add_diagnose(sub: argparse._SubParsersAction) -> None:
                    "paper: the paper's abrupt-fault method (docs/signals.md section 10)")
     # --- real data (docs/real_data.md) ---
     p.add_argument("--model", default="cooling", metavar="NAME_OR_FILE",
-                   help="diagnosis model: cooling (default), skab, three_tank, or a .toml "
-                   "model file")
+                   help="diagnosis model: cooling (default: the paper's fault set), "
+                   "cooling_all (every fault the plant can take, the upper-hose leak and the "
+                   "air pocket too), skab, three_tank, or a .toml model file")
     p.add_argument("--sep", default=None, metavar="CHAR",
                    help="field separator of the CSV file (default: detected from the header)")
     p.add_argument("--no-identify", action="store_false", dest="identify",
@@ -288,9 +289,10 @@ def add_evaluate(sub: argparse._SubParsersAction) -> None:
     p.add_argument("-o", "--output", required=True, type=Path, metavar="DIR",
                    help="folder for the study's files")
     p.add_argument("--quick", action="store_true",
-                   help="the small grid: every scenario, sizes 0.5 and 1, 2 seeds x 2 draws")
+                   help="the small grid: every default scenario, sizes 0.5 and 1, 2 seeds x 2 "
+                   "draws")
     p.add_argument("--scenarios", nargs="+", metavar="NAME", default=None,
-                   help="scenario names (default: all, nominal included)")
+                   help="scenario names (default: nominal and one per fault of the model)")
     p.add_argument("--seeds", type=int, default=None, metavar="N",
                    help="noise seeds per cell (default 4; --quick 2)")
     p.add_argument("--draws", type=int, default=None, metavar="N",
@@ -321,6 +323,10 @@ def add_evaluate(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--assumptions", choices=("robust", "paper"), default="robust",
                    help="diagnosis assumptions (default robust; paper: the paper's method, "
                    "docs/signals.md section 10)")
+    p.add_argument("--model", choices=("cooling", "cooling_all"), default="cooling",
+                   help="diagnosis model: cooling (default: the paper's fault set) or "
+                   "cooling_all (every fault the plant can take); the default scenarios are "
+                   "those of the model's faults")
     p.add_argument("--identify", action="store_true",
                    help="also fit the final candidates (fault identification, about 2 s per "
                    "detected run; docs/identification.md): metrics.json's top1_rate, "
@@ -343,20 +349,26 @@ def cmd_evaluate(args: argparse.Namespace) -> int:
         raise UsageError(f"--workers: expected an int >= 0, got {args.workers}")
     # check the grid before any cluster starts
     base = _grid.QUICK if args.quick else _grid.FULL
+    params = None
+    if args.model != "cooling":
+        from ..systems.cooling.constants import FAULT_PARAMETERS
+
+        params = FAULT_PARAMETERS
     _grid.build_grid(args.scenarios, sizes=args.sizes or base.sizes,
                      noise=args.noise or base.noise,
                      seeds=base.seeds if args.seeds is None else args.seeds,
                      draws=base.draws if args.draws is None else args.draws,
                      mismatch=args.mismatch, duration=args.duration,
                      pre_fault=base.pre_fault if args.pre_fault is None else args.pre_fault,
-                     first_seed=args.first_seed, first_draw=args.first_draw)
+                     first_seed=args.first_seed, first_draw=args.first_draw, params=params)
+    extra = {} if args.model == "cooling" else {"model": args.model}
     res = runner.evaluate(args.scenarios, quick=args.quick, sizes=args.sizes, noise=args.noise,
                           seeds=args.seeds, draws=args.draws, mismatch=args.mismatch,
                           duration=args.duration, pre_fault=args.pre_fault,
                           first_seed=args.first_seed, first_draw=args.first_draw,
                           workers=args.workers,
                           scheduler=args.scheduler, out=out, progress=not args.no_progress,
-                          assumptions=args.assumptions, identify=args.identify)
+                          assumptions=args.assumptions, identify=args.identify, **extra)
     print(runner.format_summary(res.metrics))
     print(f"wrote {', '.join(str(p) for p in res.files.values())}")
     return 0

@@ -42,17 +42,18 @@ from __future__ import annotations
 
 import math
 from collections.abc import Iterable, Sequence
-from dataclasses import dataclass, fields
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 
-from ...systems.cooling.constants import PlantParams
+from ...core.symbols import Fault
+from ...systems.cooling.constants import PAPER_FAULTS, PlantParams
 from ...systems.cooling.testbed import SCENARIOS
-from ...systems.cooling.tolerance import ROOM_SPREAD_K, TOLERANCE_RULES, toleranced
+from ...systems.cooling.tolerance import ROOM_SPREAD_K, TOLERANCE_RULES, VARIATE_FIELDS, toleranced
 
-__all__ = ["RunSpec", "MISMATCH_RULES", "ROOM_SPREAD_K", "MAX_MISMATCH", "plant_draw",
-           "draw_table", "build_grid", "GridSettings", "QUICK", "FULL", "PRE_FAULT",
+__all__ = ["default_scenarios", "RunSpec", "MISMATCH_RULES", "ROOM_SPREAD_K", "MAX_MISMATCH",
+           "plant_draw", "draw_table", "build_grid", "GridSettings", "QUICK", "FULL", "PRE_FAULT",
            "check_scenarios"]
 
 #: Largest accepted mismatch ``m``: a factor ``1 - m`` must stay positive with margin.
@@ -89,8 +90,9 @@ def plant_draw(draw: int, mismatch: float = 0.2) -> dict[str, float]:
     ----------
     draw : int
         Index of the draw (>= 0); the variates come from
-        ``numpy.random.default_rng((_DRAW_ENTROPY, draw))``, one per plant field in
-        field order, uniform in [-1, 1].
+        ``numpy.random.default_rng((_DRAW_ENTROPY, draw))``, one per field of
+        ``VARIATE_FIELDS`` (every plant field but two late fault inputs) in that order,
+        uniform in [-1, 1].
     mismatch : float
         ``m`` in [0, :data:`MAX_MISMATCH`]: factors are uniform in [1 - m, 1 + m].
 
@@ -116,7 +118,7 @@ def plant_draw(draw: int, mismatch: float = 0.2) -> dict[str, float]:
     """
     d = _check_count("draw", draw)
     m = _check_mismatch(mismatch)
-    names = [f.name for f in fields(PlantParams)]
+    names = VARIATE_FIELDS
     v = dict(zip(names, np.random.default_rng((_DRAW_ENTROPY, d)).uniform(-1.0, 1.0,
                                                                             len(names)),
                  strict=True))
@@ -238,8 +240,8 @@ class GridSettings:
 #: design false-alarm rate (docs/evaluation.md section 1).
 PRE_FAULT: float = 30.0
 
-#: ``--quick``: every scenario, the documented size and half of it, 2 seeds x 2 draws
-#: (112 runs).
+#: ``--quick``: every default scenario, the documented size and half of it, 2 seeds x 2
+#: draws (112 runs; 128 with the two faults outside the paper's set).
 QUICK = GridSettings(sizes=(0.5, 1.0), noise=(1.0,), seeds=2, draws=2, pre_fault=PRE_FAULT)
 #: The full sweep: five sizes from a tenth of the documented size (below what the
 #: monitor detects for most faults) to twice it, three noise levels, 4 seeds x 10 draws
@@ -248,14 +250,37 @@ FULL = GridSettings(sizes=(0.1, 0.25, 0.5, 1.0, 2.0), noise=(0.5, 1.0, 2.0), see
                     draws=10, pre_fault=PRE_FAULT)
 
 
-def check_scenarios(scenarios: Iterable[str] | None) -> tuple[str, ...]:
-    """The scenario names in :data:`SCENARIOS` order; every scenario when None.
+def default_scenarios(params: Iterable[str] | None = None) -> tuple[str, ...]:
+    """The scenarios a study runs by default: ``nominal`` and one per fault of the model.
+
+    Every fault scenario whose fault parameter is one of ``params`` (the diagnosis
+    model's fault parameters, the ones it declares fast included: their scenarios show
+    that limitation); None: the default model's, the paper's fault set
+    (:data:`~transcend_lab.systems.cooling.constants.PAPER_FAULTS`).  A scenario whose
+    fault the model cannot name measures nothing of its diagnosis, so the two faults
+    outside the paper's set (``upper_hose_leak``, ``air_charge_loss``) run by default only
+    with a model that has them (``cooling_all``) or when named.
+
+    >>> len(default_scenarios()), 'upper_hose_leak' in default_scenarios()
+    (14, False)
+    >>> from transcend_lab.systems.cooling.constants import FAULT_PARAMETERS
+    >>> len(default_scenarios(FAULT_PARAMETERS))
+    16
+    """
+    known = set(PAPER_FAULTS if params is None else params)
+    return tuple(n for n, s in SCENARIOS.items()
+                 if s.fault is None or Fault.parse(s.fault).param in known)
+
+
+def check_scenarios(scenarios: Iterable[str] | None,
+                    params: Iterable[str] | None = None) -> tuple[str, ...]:
+    """The scenario names in :data:`SCENARIOS` order; :func:`default_scenarios` when None.
 
     >>> check_scenarios(['large_leak', 'nominal'])
     ('nominal', 'large_leak')
     """
     if scenarios is None:
-        return tuple(SCENARIOS)
+        return default_scenarios(params)
     if isinstance(scenarios, str):
         scenarios = [scenarios]
     names = list(scenarios)
@@ -283,13 +308,14 @@ def _check_positive(name: str, values: Sequence[float]) -> tuple[float, ...]:
 def build_grid(scenarios: Iterable[str] | None = None, sizes: Sequence[float] = FULL.sizes,
                noise: Sequence[float] = (1.0,), seeds: int = 4, draws: int = 10,
                mismatch: float = 0.2, duration: float | None = None, first_seed: int = 0,
-               first_draw: int = 0, pre_fault: float | None = None) -> list[RunSpec]:
+               first_draw: int = 0, pre_fault: float | None = None,
+               params: Iterable[str] | None = None) -> list[RunSpec]:
     """Every run of a study, in a fixed order (scenario, size, noise, draw, seed).
 
     Parameters
     ----------
     scenarios : iterable of str, optional
-        Default: every scenario of :data:`SCENARIOS` (``'nominal'`` included).
+        Default: :func:`default_scenarios` of ``params`` (``'nominal'`` included).
     sizes : sequence of float
         Size factors (> 0), see :class:`RunSpec`.
     noise : sequence of float
@@ -308,6 +334,8 @@ def build_grid(scenarios: Iterable[str] | None = None, sizes: Sequence[float] = 
     pre_fault : float, optional
         Fault-free time before the fault [s] (> 4; default: each scenario's 10 s);
         see :class:`RunSpec`.
+    params : iterable of str, optional
+        The diagnosis model's fault parameters, for the default ``scenarios``.
 
     Returns
     -------
@@ -321,7 +349,7 @@ def build_grid(scenarios: Iterable[str] | None = None, sizes: Sequence[float] = 
         non-positive size or noise level, a mismatch outside [0, 0.9], a duration
         that ends before the fault.
     """
-    names = check_scenarios(scenarios)
+    names = check_scenarios(scenarios, params)
     size_list = _check_positive("sizes", sizes)
     noise_list = _check_positive("noise", noise)
     n_seeds = _check_count("seeds", seeds, 1)

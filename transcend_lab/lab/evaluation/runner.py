@@ -352,16 +352,18 @@ def evaluate(scenarios: Iterable[str] | None = None, *, quick: bool = False,
              seeds: int | None = None, draws: int | None = None, mismatch: float = 0.2,
              duration: float | None = None, workers: int | None = None,
              scheduler: str | None = None, out: str | os.PathLike[str] | None = None,
-             model: TemporalCausalGraph | None = None, config: MonitorConfig | None = None,
-             progress: bool = False, figures: bool = True, first_seed: int = 0,
-             first_draw: int = 0, assumptions: str = "robust", identify: bool = False,
+             model: TemporalCausalGraph | str | None = None,
+             config: MonitorConfig | None = None, progress: bool = False,
+             figures: bool = True, first_seed: int = 0, first_draw: int = 0,
+             assumptions: str = "robust", identify: bool = False,
              pre_fault: float | None = None) -> EvaluationResult:
     """Run the evaluation study with model mismatch (docs/evaluation.md).
 
     Parameters
     ----------
     scenarios : iterable of str, optional
-        Default: every scenario, nominal included.
+        Default: nominal and every scenario of a fault of the model
+        (:func:`~.grid.default_scenarios`).
     quick : bool
         The small grid :data:`~.grid.QUICK` instead of :data:`~.grid.FULL` for the
         axes not given.
@@ -379,7 +381,9 @@ def evaluate(scenarios: Iterable[str] | None = None, *, quick: bool = False,
         Folder for ``runs.parquet``, ``metrics.json``, ``draws.csv``,
         ``lost_runs.csv`` and the figures (None: write nothing).
     model, config
-        Diagnosis model and monitor settings (default: the package's defaults).
+        Diagnosis model and monitor settings (default: the package's defaults); the
+        model may also be named: ``'cooling'`` or ``'cooling_all'`` (every fault the
+        plant can take, :func:`~transcend_lab.pipeline.resolve_model`).
     identify : bool, default False
         Fault identification in every detected run (about 2 s each; the
         ``top_fault`` and size columns, docs/identification.md).
@@ -409,12 +413,23 @@ def evaluate(scenarios: Iterable[str] | None = None, *, quick: bool = False,
             "mismatch": mismatch,
             "duration": base.duration if duration is None else duration,
             "pre_fault": base.pre_fault if pre_fault is None else pre_fault}
-    specs = build_grid(scenarios, **grid, first_seed=first_seed, first_draw=first_draw)
+    Assumptions.named(assumptions)  # a bad name fails before any run
+    model_name = model if isinstance(model, str) else "cooling" if model is None else "custom"
+    if isinstance(model, str):
+        from ...pipeline import resolve_model
+
+        if model not in ("cooling", "cooling_all"):
+            raise ValueError(f"model: the evaluation simulates the cooling system; expected "
+                             f"'cooling', 'cooling_all' or a TemporalCausalGraph, got {model!r}")
+        model = resolve_model(model, assumptions)
+    params = None if model is None else {*map(str, model.params()),
+                                         *map(str, model.fast_params())}
+    specs = build_grid(scenarios, **grid, first_seed=first_seed, first_draw=first_draw,
+                       params=params)
     folder = None if out is None else Path(out)
     if folder is not None and folder.exists() and not folder.is_dir():
         raise ValueError(f"out: {folder} exists and is not a folder")
     t0 = time.perf_counter()
-    Assumptions.named(assumptions)  # a bad name fails before any run
     table = run_specs(specs, workers=workers, scheduler=scheduler, model=model, config=config,
                       progress=progress, assumptions=assumptions, identify=identify)
     elapsed = time.perf_counter() - t0
@@ -423,7 +438,7 @@ def evaluate(scenarios: Iterable[str] | None = None, *, quick: bool = False,
         "scenarios": sorted(set(table["scenario"]), key=list(table["scenario"]).index),
         **{k: (list(v) if isinstance(v, tuple) else v) for k, v in grid.items()},
         "quick": bool(quick), "first_seed": first_seed, "first_draw": first_draw,
-        "assumptions": assumptions, "identify": bool(identify),
+        "assumptions": assumptions, "identify": bool(identify), "model": model_name,
         "engine": ("serial" if scheduler is None and workers == 0 else
                    scheduler or f"LocalCluster({workers or os.cpu_count()} workers)"),
     }

@@ -121,6 +121,11 @@ class PlantParams:
                     "definition: lower-hose leak valve C_d A, 0 = closed (fault input)")
     a_leak_rad: float = _p(0.0, "m^2",
                     "definition: radiator/top-tank hole C_d A, 0 = none (fault input)")
+    a_leak_up: float = _p(0.0, "m^2",
+                    "definition: upper-hose hole at the P1 tap, C_d A, 0 = none (fault input)")
+    c_air: float = _p(1.0, "1",
+                    "definition: air-pocket compliance relative to the cold fill's air "
+                    "charge, 1 = as filled (fault input)")
 
     @classmethod
     def unit(cls, name: str) -> str:
@@ -180,10 +185,11 @@ FAULT_PARAMETERS: dict[str, FaultParameter] = {
     "Rhose_up": FaultParameter("k_uh", "factor", "upper-hose resistance (+ = kinked)"),
     "Rhose_lo": FaultParameter("k_hlo", "factor", "lower-hose resistance (+ = collapsed)"),
     "Rblock": FaultParameter("k_block", "factor", "block passages (+ = scaled)"),
-    "Rleak_up": FaultParameter(None, None, "upper-hose leak (not simulated)"),
+    "Rleak_up": FaultParameter("a_leak_up", "leak", "upper-hose leak at the P1 tap (- = hole)"),
     "Grad": FaultParameter("s_fan", "level", "radiator heat transfer (- = fan stopped)"),
     "Ipump": FaultParameter("I_e", "factor", "engine-branch (pump) inertia"),
-    "Crad": FaultParameter(None, None, "air-pocket compliance (not simulated)"),
+    "Crad": FaultParameter("c_air", "factor",
+                           "air-pocket compliance (+ = air charge lost through the cap seal)"),
 }
 
 #: Fault parameters of the components the paper lists as able to fail (hoses,

@@ -21,7 +21,7 @@ from dataclasses import fields
 
 from .constants import PlantParams
 
-__all__ = ["TOLERANCE_RULES", "ROOM_SPREAD_K", "toleranced"]
+__all__ = ["TOLERANCE_RULES", "ROOM_SPREAD_K", "VARIATE_FIELDS", "toleranced"]
 
 #: Spread [K] of the room temperatures (ambient, cold fill) at ``m = 1``: at ``m = 0.2``
 #: they move by up to 5 K, an indoor laboratory between 20 and 30 degC.
@@ -40,10 +40,20 @@ TOLERANCE_RULES: dict[str, str] = {
     "x_stuck": "fixed: fault input (NaN = the thermostat regulates)",
     "a_leak": "fixed: fault input (leak valve closed)",
     "a_leak_rad": "fixed: fault input (no radiator hole)",
+    "a_leak_up": "fixed: fault input (no upper-hose hole)",
+    "c_air": "fixed: fault input (the air charge as filled, 1 by definition)",
     "p_atm": "fixed: the standard atmosphere (weather moves it by about 3 %, not 20 %)",
     "z_P1": "fixed: sensor-tap height, known installation geometry",
     "z_P2": "fixed: sensor-tap height, known installation geometry",
 }
+
+
+#: The fields that take one variate each, in this order, when a plant is drawn
+#: (``plant_draw``, ``perturbed_params``): every field but the fault inputs added
+#: after the first draws were published (the upper-hose hole ``a_leak_up`` and the
+#: air charge ``c_air``, both fixed), so every earlier draw stays the same plant.
+VARIATE_FIELDS: tuple[str, ...] = tuple(f.name for f in fields(PlantParams)
+                                        if f.name not in ("a_leak_up", "c_air"))
 
 
 def toleranced(params: PlantParams, variates: Mapping[str, float], m: float

@@ -8,13 +8,13 @@ section 5).
 
 from __future__ import annotations
 
-from dataclasses import fields, replace
+from dataclasses import replace
 
 import numpy as np
 
 from ....diagnosis import identification as gid
 from ..constants import PlantParams
-from ..tolerance import toleranced
+from ..tolerance import VARIATE_FIELDS, toleranced
 from .calibration import Calibration, _cap_closed, _level_vector, _relieving, _solve_levels
 from .fit import CandidateFit, _Problem
 from .settings import MODEL_UNCERTAINTY, SIGNALS
@@ -34,7 +34,8 @@ def perturbed_params(params: PlantParams, rng: np.random.Generator,
     ``[1 - m, 1 + m]``, the room temperatures (``T_amb``, ``T_fill``) moved by up
     to ``m ROOM_SPREAD_K`` (+-5 K at 0.2), the thermostat's opening temperature by
     up to ``m`` of its span, and the fault inputs, the atmosphere and the sensor
-    heights kept.  One variate per plant field, in field order.
+    heights kept.  One variate per field of
+    :data:`~transcend_lab.systems.cooling.tolerance.VARIATE_FIELDS`, in that order.
 
     Examples
     --------
@@ -45,8 +46,7 @@ def perturbed_params(params: PlantParams, rng: np.random.Generator,
     """
     if not 0.0 <= uncertainty < 1.0:
         raise ValueError(f"uncertainty: expected a fraction in [0, 1), got {uncertainty}")
-    names = [f.name for f in fields(PlantParams)]
-    v = dict(zip(names, rng.uniform(-1.0, 1.0, len(names)), strict=True))
+    v = dict(zip(VARIATE_FIELDS, rng.uniform(-1.0, 1.0, len(VARIATE_FIELDS)), strict=True))
     return replace(params, **toleranced(params, v, uncertainty))
 
 

@@ -14,8 +14,8 @@ import numpy as np
 from scipy.integrate import odeint
 
 from ..constants import SENSORS, PlantParams
+from ..testbed.plant import _OUTPUT_FIELDS, rhs_for, steady_state
 from ..testbed.plant import outputs as _outputs
-from ..testbed.plant import rhs_for, steady_state
 from ..testbed.sensors import first_order_lag
 from .fault_models import FaultModel
 from .settings import _RTOL, SIGNALS
@@ -148,13 +148,11 @@ def plant_response(params: PlantParams, state: np.ndarray, field_name: str, valu
     for tt, Y, p, spec in segments:
         if not tt.size:
             continue
-        o = _outputs(Y.T, p)
-        if spec is not None and spec[0] == "k_uh":   # P1 sees the ramping upper hose
+        series = None
+        if spec is not None and spec[0] in _OUTPUT_FIELDS:  # e.g. P1 sees a ramping hose
             frac = np.clip((tt - spec[3]) / (spec[4] - spec[3]), 0.0, 1.0)
-            kuh = spec[1] + (spec[2] - spec[1]) * frac
-            Q = Y[:, 0]
-            dk = (kuh - p.k_uh) * Q * np.abs(Q) / 1e3
-            o["P1"] = o["P1"] + dk
+            series = {spec[0]: spec[1] + (spec[2] - spec[1]) * frac}
+        o = _outputs(Y.T, p, series)
         for s in SIGNALS:
             out[s].append(np.asarray(o[s], float))
     readings = {}

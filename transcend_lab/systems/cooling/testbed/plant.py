@@ -18,17 +18,26 @@ readings are absolute: ``P = p* - rho g z + p_atm``.
 Equations (note eq. 3.2-3.5)::
 
     I_e  dQ_e/dt  = p2 + H(Q_e) - (k_hlo + k_block + k_th(x)) Q_e|Q_e| - P1*
-    P1*           = P_top* + k_uh Q_e|Q_e|,     H(Q) = s^2 H0 - s R_pump Q
+    P1*           = P_top* + k_uh Q_uh|Q_uh|,   Q_uh = Q_e - f_leak_up(P1),
+                    H(Q) = s^2 H0 - s R_pump Q
     I_ro dQ_ro/dt = P_top* - p2 - k_rad Q_ro|Q_ro|
-    dq_top/dt     = Q_e - Q_ro - f_cap - f_leak_rad
+    dq_top/dt     = Q_uh - Q_ro - f_cap - f_leak_rad
     C_lh dp2/dt   = Q_ro - Q_e - f_leak(p2 + rho g 0.5)
-    V_air = V_air_cold - q_top - beta V_sys (Tbar - T_fill),  P_top = p_atm V_air_cold / V_air
+    V_air = V_air_cold - q_top - beta V_sys (Tbar - T_fill),
+    P_top = p_atm V_air_cold / (c_air V_air)
     k_th(x) = k_th_open / x^2,  x = clip((T_wax - T_open)/(T_full - T_open), x_min, 1)
 
 and the thermal balances of eq. 3.5 with upwind advection and the radiator's
 wetted fraction ``wet(V_air)`` (the core uncovers when the coolant level falls
 below the tube entries).  Leak orifices are ``f = C_d A sqrt(2 dp / rho)``
-(outflow only), smoothly regularised near dp = 0.
+(outflow only), smoothly regularised near dp = 0.  The upper-hose leak at the P1
+tap and P1 form a scalar algebraic loop (the leak's outflow lowers the upper
+hose's flow and with it P1), solved by Newton's method at every call
+(:func:`_upper_leak`).  ``c_air`` is the air pocket's compliance relative to the
+cold fill's air charge: at a given air volume the isothermal pocket's compliance
+``V_air / P_top`` is proportional to it, so ``c_air > 1`` (air lost through the
+cap's seal) lowers the top-tank pressure at an unchanged stored volume, as a
+capacitance fault must (docs/cooling_model.md section 8).
 
 Faults (docs/cooling_model.md section 8) are applied piecewise: the run is integrated
 segment by segment between fault events; resistances, sources and valve areas
@@ -112,9 +121,46 @@ def _orifice(a: float, dp: float, rho: float) -> float:
     return a * d * math.sqrt(2.0 / rho) / (d * d + 200.0 ** 2) ** 0.25
 
 
+def _orifice_slope(a: float, dp: float, rho: float) -> float:
+    """d :func:`_orifice` / d ``dp`` [m^3/(s Pa)]."""
+    if a <= 0.0:
+        return 0.0
+    r = math.sqrt(dp * dp + 200.0 ** 2)
+    d = 0.5 * (dp + r)
+    e2 = d * d + 200.0 ** 2
+    return a * math.sqrt(2.0 / rho) * (0.5 * d * d + 200.0 ** 2) / e2 ** 1.25 \
+        * 0.5 * (1.0 + dp / r)
+
+
+def _upper_leak(a: float, P_top: float, Q_e: float, k_uh: float, rho: float,
+                g_z1: float) -> tuple[float, float]:
+    """Outflow of the upper-hose hole and the piezometric P1* it leaves [m^3/s, Pa].
+
+    Solves ``F(P1*) = P1* - P_top* - k_uh Q_uh|Q_uh| = 0`` with ``Q_uh = Q_e - f``
+    and ``f = orifice(a, P1* - rho g z_P1)`` (the gauge pressure at the tap) by
+    Newton's method from the P1* of a shut hole.  ``F' = 1 + 2 k_uh |Q_uh| f'`` is at
+    least 1, so the root is unique; for holes small against the loop's flow ``F'`` is
+    within 1e-3 of 1 and one or two steps suffice, a 30 mm hole that reverses the
+    upper hose's flow takes a few more.  Stops when a step moves P1* by less than
+    1e-6 Pa.
+    """
+    P1 = P_top + k_uh * Q_e * abs(Q_e)
+    f = 0.0
+    for _ in range(50):
+        f = _orifice(a, P1 - g_z1, rho)
+        q = Q_e - f
+        F = P1 - P_top - k_uh * q * abs(q)
+        step = F / (1.0 + 2.0 * k_uh * abs(q) * _orifice_slope(a, P1 - g_z1, rho))
+        P1 -= step
+        if abs(step) < 1e-6:
+            break
+    f = _orifice(a, P1 - g_z1, rho)
+    return f, P1
+
+
 #: The fields a fault may ramp, in the order :func:`rhs_for` unpacks them.
 _RAMP_ORDER = ("k_hlo", "k_block", "k_rad", "s_pump", "s_fan", "a_leak", "a_leak_rad", "k_uh",
-               "x_stuck")
+               "x_stuck", "a_leak_up", "c_air")
 
 
 def rhs_for(p: PlantParams, ramp: tuple | None = None) -> Callable[[float, Any], list[float]]:
@@ -152,7 +198,7 @@ def rhs_for(p: PlantParams, ramp: tuple | None = None) -> Callable[[float, Any],
         if name not in _RAMP_ORDER:
             raise ValueError(f"ramp: field {name!r} cannot be ramped")
         j, span = _RAMP_ORDER.index(name), t1 - t0
-    rho, cp, g_z2 = p.rho, p.cp, p.rho * G * p.z_P2
+    rho, cp, g_z1, g_z2 = p.rho, p.cp, p.rho * G * p.z_P1, p.rho * G * p.z_P2
     V_b, V_th, V_r, V_tot = p.V_b, p.V_th, p.V_r, p.V_b + p.V_th + p.V_r
     V_air_cold, bV, T_fill = p.V_air_cold, p.beta * p.V_sys, p.T_fill
     p_atm, pV = p.p_atm, p.p_atm * p.V_air_cold
@@ -171,24 +217,28 @@ def rhs_for(p: PlantParams, ramp: tuple | None = None) -> Callable[[float, Any],
         Q_e, Q_ro, q_top, p2, T_m, T_b, T_th, T_r, T_wax = (
             y.tolist() if isinstance(y, np.ndarray) else y)
         if ramp is None:
-            k_hlo, k_block, k_rad, s, s_fan, a_leak, a_lrad, k_uh, xs = fixed
+            k_hlo, k_block, k_rad, s, s_fan, a_leak, a_lrad, k_uh, xs, a_lup, c_air = fixed
         else:
             v = list(fixed)
             u = (t - t0) / span
             u = 0.0 if 0.0 > u else u
             v[j] = r0 + (r1 - r0) * (1.0 if 1.0 < u else u)
-            k_hlo, k_block, k_rad, s, s_fan, a_leak, a_lrad, k_uh, xs = v
+            k_hlo, k_block, k_rad, s, s_fan, a_leak, a_lrad, k_uh, xs, a_lup, c_air = v
         tbar = (V_b * T_b + V_th * T_th + V_r * T_r) / V_tot
         V_air = V_air_cold - q_top - bV * (tbar - T_fill)
         V_air = 1e-5 if 1e-5 > V_air else V_air
-        P_top = pV / V_air - p_atm  # piezometric gauge at z=0
+        P_top = pV / (c_air * V_air) - p_atm  # piezometric gauge at z=0
         if xs == xs:  # not NaN: the thermostat is stuck
             x = xs
         else:
             x = (T_wax - T_open) / T_band
             x = x_min if x_min > x else x
             x = 1.0 if 1.0 < x else x
-        P1 = P_top + k_uh * Q_e * abs(Q_e)
+        if a_lup <= 0.0:
+            Q_uh, P1 = Q_e, P_top + k_uh * Q_e * abs(Q_e)
+        else:
+            f_lup, P1 = _upper_leak(a_lup, P_top, Q_e, k_uh, rho, g_z1)
+            Q_uh = Q_e - f_lup
         k_th = k_th_open / (x * x)
         H = s * s * H0 - s * R_pump * Q_e
         dQ_e = (p2 + H - (k_hlo + k_block + k_th) * Q_e * abs(Q_e) - P1) / I_e
@@ -196,7 +246,7 @@ def rhs_for(p: PlantParams, ramp: tuple | None = None) -> Callable[[float, Any],
         f_cap = G_cap * (0.0 if 0.0 > P_top - P_cap else P_top - P_cap)
         f_lrad = 0.0 if a_lrad <= 0.0 else _orifice(a_lrad, P_top, rho)
         f_leak = 0.0 if a_leak <= 0.0 else _orifice(a_leak, p2 - g_z2, rho)
-        dq_top = Q_e - Q_ro - f_cap - f_lrad
+        dq_top = Q_uh - Q_ro - f_cap - f_lrad
         dp2 = (Q_ro - Q_e - f_leak) / C_lh
         Qp = Q_e if Q_e > 0.0 else 0.0
         wet = 1.0 - (V_air - V_head) / V_core
@@ -206,7 +256,8 @@ def rhs_for(p: PlantParams, ramp: tuple | None = None) -> Callable[[float, Any],
         dT_m = (Qin - Gj * (T_m - T_b) - Gme * (T_m - T_amb)) / Cm
         dT_b = (Gj * (T_m - T_b) + rc * Qp * (T_r - T_b)) / rcV_b
         dT_th = (rc * Qp * (T_b - T_th) - Gth * (T_th - T_amb)) / rcV_th
-        dT_r = (rc * Qp * (T_th - T_r) - G_rad * (T_r - T_amb)) / rcV_r
+        Qp_uh = Q_uh if Q_uh > 0.0 else 0.0  # what the upper hose carries into the radiator
+        dT_r = (rc * Qp_uh * (T_th - T_r) - G_rad * (T_r - T_amb)) / rcV_r
         dT_wax = (T_b - T_wax) / tau_wax
         return [dQ_e, dQ_ro, dq_top, dp2, dT_m, dT_b, dT_th, dT_r, dT_wax]
 
@@ -239,22 +290,37 @@ def rhs(t: float, y: np.ndarray, p: PlantParams, ramp: tuple | None = None) -> l
     return rhs_for(p, ramp)(t, y)
 
 
-def outputs(y: np.ndarray, p: PlantParams) -> dict[str, np.ndarray]:
+def outputs(y: np.ndarray, p: PlantParams,
+            series: dict[str, np.ndarray] | None = None) -> dict[str, np.ndarray]:
     """Sensor quantities (noise-free, lag-free) for states ``y`` (shape (9,) or (9, n)).
 
     T1 = T_th, T2 = T_b [degC]; P1, P2 absolute [kPa]; loop flow ``Q_lps`` [L/s];
-    thermostat opening ``x``; air volume ``V_air_L`` [L].
+    thermostat opening ``x``; air volume ``V_air_L`` [L].  ``series`` gives, per
+    sample, the values of the fields that enter the outputs directly (``k_uh``,
+    ``a_leak_up``, ``c_air``, ``x_stuck``) where they change during the run;
+    the others are ``p``'s.
     """
     y = np.asarray(y, dtype=float)
+    v = {k: getattr(p, k) for k in _OUTPUT_FIELDS}
+    v.update(series or {})
     Q_e, Q_ro, q_top, p2, T_m, T_b, T_th, T_r, T_wax = y
     tbar = (p.V_b * T_b + p.V_th * T_th + p.V_r * T_r) / (p.V_b + p.V_th + p.V_r)
     V_air = np.maximum(p.V_air_cold - q_top - p.beta * p.V_sys * (tbar - p.T_fill), 1e-5)
-    P_top = p.p_atm * p.V_air_cold / V_air - p.p_atm
-    if p.x_stuck == p.x_stuck:
-        x = np.full_like(T_wax, p.x_stuck)
-    else:
-        x = np.clip((T_wax - p.T_open) / (p.T_full - p.T_open), p.x_min, 1.0)
-    P1 = P_top + p.k_uh * Q_e * np.abs(Q_e)
+    P_top = p.p_atm * p.V_air_cold / (v["c_air"] * V_air) - p.p_atm
+    xs = np.broadcast_to(np.asarray(v["x_stuck"], float), np.shape(T_wax))
+    x = np.where(xs == xs, xs,
+                 np.clip((T_wax - p.T_open) / (p.T_full - p.T_open), p.x_min, 1.0))
+    k_uh, a_up = v["k_uh"], np.asarray(v["a_leak_up"], float)
+    P1 = P_top + k_uh * Q_e * np.abs(Q_e)
+    if np.any(a_up > 0.0):  # the upper-hose hole's loop with P1 (_upper_leak)
+        g_z1 = p.rho * G * p.z_P1
+        shape = np.shape(Q_e)
+        a_b, Pt, Qe, kb = (np.broadcast_to(np.asarray(v, float), shape).ravel()
+                           for v in (a_up, P_top, Q_e, k_uh))
+        P1 = np.array([_upper_leak(a_i, pt, qe, ku, p.rho, g_z1)[1]
+                       for a_i, pt, qe, ku in zip(a_b, Pt, Qe, kb, strict=True)]
+                      ).reshape(shape) if shape else _upper_leak(
+                          float(a_up), float(P_top), float(Q_e), float(k_uh), p.rho, g_z1)[1]
     return {
         "T1": T_th, "T2": T_b,
         "P1": (P1 - p.rho * G * p.z_P1 + p.p_atm) / 1e3,
@@ -262,6 +328,10 @@ def outputs(y: np.ndarray, p: PlantParams) -> dict[str, np.ndarray]:
         "Q_lps": Q_e * 1e3, "x": x, "V_air_L": V_air * 1e3, "T_m": T_m, "T_r": T_r,
         "P_top": (P_top + p.p_atm) / 1e3,
     }
+
+
+#: The fields that enter :func:`outputs` directly, not only through the states.
+_OUTPUT_FIELDS = ("k_uh", "a_leak_up", "c_air", "x_stuck")
 
 
 _SCALE = np.array([1e-3, 1e-3, 1e-3, 1e3, 1.0, 1.0, 1.0, 1.0, 1.0])
@@ -394,8 +464,9 @@ def steady_state(p: PlantParams | None = None, inventory: float = 0.0) -> Steady
     (86.5, 0.038)
     """
     p = PlantParams() if p is None else p
-    if p.a_leak > 0 or p.a_leak_rad > 0:
-        raise ValueError("p: a steady state needs closed leaks (a_leak = a_leak_rad = 0)")
+    if p.a_leak > 0 or p.a_leak_rad > 0 or p.a_leak_up > 0:
+        raise ValueError("p: a steady state needs closed leaks "
+                         "(a_leak = a_leak_rad = a_leak_up = 0)")
     z = _solve_steady(p, inventory, _GUESS)
     if z is None:
         z = _continuation(p, inventory)
@@ -534,29 +605,29 @@ def simulate_plant(p: PlantParams, events: tuple[FaultEvent, ...], duration: flo
 
 def _outputs_piecewise(out: np.ndarray, p: PlantParams, evs: list[FaultEvent],
                        tgrid: np.ndarray) -> dict[str, np.ndarray]:
-    """Outputs with the parameters (k_uh, x_stuck) valid at each sample."""
-    res = outputs(out.T, p)
-    params = p
+    """Outputs with the fields of :data:`_OUTPUT_FIELDS` valid at each sample.
+
+    Each such field follows its events: a step at the event time, or a linear change
+    over the ramp.  A ramped ``x_stuck`` moves the valve linearly from the opening it
+    had at the fault time (the regulated one, or the stuck one before).
+    """
+    series: dict[str, np.ndarray] = {}
     for e in evs:
-        params = replace(params, **{e.field: e.value})
-        if e.field in ("k_uh", "x_stuck"):
-            m = tgrid >= e.time - 1e-12
-            if e.field == "k_uh" and e.ramp > 0:
-                frac = np.clip((tgrid - e.time) / e.ramp, 0, 1)
-                kuh = p.k_uh + (e.value - p.k_uh) * frac
-                Q = out[:, 0]
-                P1 = (res["P_top"] * 1e3 - p.p_atm) + kuh * Q * np.abs(Q)
-                res["P1"] = (P1 - p.rho * G * p.z_P1 + p.p_atm) / 1e3
-                continue
-            x_before = np.asarray(res["x"], float).copy()
-            o2 = outputs(out[m].T, params)
-            for k in res:
-                res[k] = np.asarray(res[k], float).copy()
-                res[k][m] = o2[k]
-            if e.field == "x_stuck" and e.ramp > 0:
-                # the valve moves linearly from the opening it had at the fault time
-                i0 = int(np.flatnonzero(m)[0])
-                x0 = x_before[i0] if p.x_stuck != p.x_stuck else p.x_stuck
-                frac = np.clip((tgrid[m] - e.time) / e.ramp, 0, 1)
-                res["x"][m] = x0 + (e.value - x0) * frac
-    return res
+        if e.field not in _OUTPUT_FIELDS:
+            continue
+        cur = series.get(e.field)
+        if cur is None:
+            cur = np.full(len(tgrid), float(getattr(p, e.field)))
+        i0 = int(np.searchsorted(tgrid, e.time - 1e-12))
+        v0 = cur[i0] if i0 < len(cur) else cur[-1]
+        if e.field == "x_stuck" and v0 != v0:  # regulating until now: its own opening
+            x_before = outputs(out.T, p, series)["x"]
+            v0 = float(x_before[min(i0, len(tgrid) - 1)])
+            # before the fault the valve regulates: keep NaN there
+        frac = np.clip((tgrid - e.time) / e.ramp, 0.0, 1.0) if e.ramp > 0 else \
+            (tgrid >= e.time - 1e-12).astype(float)
+        m = tgrid >= e.time - 1e-12
+        cur = cur.copy()
+        cur[m] = v0 + (e.value - v0) * frac[m]
+        series[e.field] = cur
+    return outputs(out.T, p, series)

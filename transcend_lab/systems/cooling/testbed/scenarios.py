@@ -22,6 +22,8 @@ block_scaled                Rblock+       k_block x 10                          
 fan_failure                 Grad-         fan speed -> 0 (natural draught)      3 s       120 s
 radiator_outflow_inertia    Irad_out+     I_ro x 3, momentum conserved          step      60 s
 pump_inertia                Ipump+        I_e x 3, momentum conserved           step      60 s
+upper_hose_leak             Rleak_up-     3 mm hole at the P1 tap               step      60 s
+air_charge_loss             Crad+         air-pocket compliance x 1.25          2 s       60 s
 ==========================  ============  ====================================  ========  ========
 
 Every fault is injected at 10 s after the plant has been started in its
@@ -167,6 +169,11 @@ SCENARIOS: dict[str, Scenario] = {s.name: s for s in (
         "radiator outflow inertia x 3 (momentum conserved)"),
     _sc("pump_inertia", "Ipump+", 3.0, "factor on I_e", 60.0,
         "engine-branch (pump) inertia x 3 (momentum conserved)"),
+    _sc("upper_hose_leak", "Rleak_up-", 3.0, "leak diameter [mm]", 60.0,
+        "upper hose split at the thermostat housing (the P1 tap), 3 mm hole"),
+    _sc("air_charge_loss", "Crad+", 1.25, "factor on c_air", 60.0,
+        "radiator cap seal lets part of the air charge out: air-pocket compliance x 1.25 "
+        "within 2 s, stored coolant unchanged", ramp=2.0),
 )}
 
 #: Override keywords of :func:`simulate` besides the plant fields.
@@ -200,7 +207,9 @@ def _events(sc: Scenario, p: PlantParams, size: float, t_f: float, ramp: float,
         if size <= 0 or (up and size <= 1) or (not up and size >= 1):
             raise ValueError(f"fault_size: {sc.fault} needs a factor "
                              f"{'> 1' if up else 'in (0, 1)'}, got {size}")
-        return (FaultEvent(fld, getattr(p, fld) * size, t_f, ramp if fld[0] == "k" else 0.0),)
+        # an inertance has no valve to ramp: a step that conserves momentum
+        return (FaultEvent(fld, getattr(p, fld) * size, t_f,
+                           0.0 if fld.startswith("I_") else ramp),)
     if fld == "x_stuck":
         x0 = steady_state(p).outputs["x"]
         if not p.x_min <= size <= 1.0 or (up and size >= x0) or (not up and size <= x0):
