@@ -18,7 +18,12 @@ import pytest
 from matplotlib.figure import Figure
 
 from transcend_lab.lab.widgets import diagnosis, model, signals, testbed
-from transcend_lab.lab.widgets.explorer import add_summary, summary_lines
+from transcend_lab.lab.widgets.explorer import (
+    EXPLORER_CLASS,
+    SUMMARY_CSS,
+    add_summary,
+    summary_lines,
+)
 
 matplotlib.use("Agg")
 
@@ -104,6 +109,31 @@ def test_sliders_update_on_release(make, shown) -> None:
     assert all(s.continuous_update is False for s in sliders), \
         [s.description for s in sliders if s.continuous_update]
     assert isinstance(w.result, Figure) and summary_lines(w.result)
+
+
+def test_explorers_carry_the_summary_wrapping_style(shown) -> None:
+    # JupyterLab breaks output text anywhere (word-break: break-all); the explorer's own
+    # style (tests/browser checks the rendered lines) wraps it between words
+    with quiet():
+        w = signals.derivative_explorer()
+    assert EXPLORER_CLASS in w._dom_classes
+    styles = [c for c in w.children if isinstance(c, W.HTML)]
+    assert len(styles) == 1 and SUMMARY_CSS in styles[0].value
+    assert "word-break: normal" in SUMMARY_CSS and styles[0].layout.display == "none"
+    assert w.out in w.children and all(c in w.children for c in w.kwargs_widgets
+                                       if isinstance(c, W.DOMWidget))
+
+
+def test_leak_dashboard_has_its_controls_beside_a_2x2_figure(shown) -> None:
+    with quiet():
+        w = diagnosis.leak_dashboard()
+    column, out = w.children[:2]
+    assert isinstance(column, W.VBox) and list(column.children) == list(w.kwargs_widgets)
+    assert out is w.out and w.layout.flex_flow == "row"
+    panels = [ax for ax in w.result.axes if ax.get_visible()]
+    assert [ax.get_ylabel().split()[0] for ax in panels] == ["T1", "T2", "P1", "P2"]
+    assert {ax.get_subplotspec().get_geometry()[:2] for ax in panels} == {(2, 2)}
+    assert tuple(w.result.get_size_inches()) == pytest.approx(diagnosis.DASHBOARD_FIGSIZE)
 
 
 def test_leak_dashboard_size_moves_the_alarm() -> None:

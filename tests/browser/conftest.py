@@ -76,7 +76,8 @@ def pytest_collection_modifyitems(session: pytest.Session, config: pytest.Config
         return
     # Keep each notebook's tests together (one page, one Run All per notebook), in the
     # order the test functions are defined within a notebook.
-    kinds = ("test_run_all", "test_explorer_inventory", "test_slider", "test_control")
+    kinds = ("test_run_all", "test_explorer_inventory", "test_explorer_summary", "test_slider",
+             "test_control")
 
     def key(it: pytest.Item) -> tuple[str, int]:
         name = getattr(it, "originalname", it.name)

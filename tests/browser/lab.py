@@ -554,6 +554,53 @@ _JS_OUTPUT_SETTLED = r"""(i) => {
 _JS_FIGURE_FRESH = "(i) => { const f = (" + _JS_FIGURE + ")(i); return f.missing || f.fresh; }"
 
 
+# Where the lines of an explorer's printed text (its output's ``pre``) break inside a
+# word: a line box ends between two letters or digits although the text has no newline
+# there (JupyterLab's ``word-break: break-all`` does that; breaks at spaces and after
+# punctuation are fine).  With ``narrow``, the ``pre`` is first made that many px wide,
+# so that lines must wrap, and restored after.  Returns one entry per ``pre``.
+JS_SUMMARY_WRAP = r"""([i, narrow]) => {
+  const w = document.querySelector(`[data-bt-explorer="${i}"]`);
+  if (!w) return null;
+  const word = /[\p{L}\p{N}_]/u;
+  const out = [];
+  for (const pre of w.querySelectorAll('.widget-output .jp-OutputArea-output pre')) {
+    const old = pre.style.maxWidth;
+    if (narrow) pre.style.maxWidth = `${narrow}px`;
+    const chars = [];
+    const walker = document.createTreeWalker(pre, NodeFilter.SHOW_TEXT);
+    while (walker.nextNode()) {
+      const n = walker.currentNode;
+      for (let k = 0; k < n.data.length; k++) chars.push([n, k]);
+    }
+    const text = chars.map(([n, k]) => n.data[k]).join('');
+    const range = document.createRange();
+    const splits = [];
+    let prevTop = null, prev = null, wraps = 0;
+    chars.forEach(([n, k], j) => {
+      const ch = n.data[k];
+      if (ch === '\n') { prevTop = null; prev = ch; return; }
+      range.setStart(n, k); range.setEnd(n, k + 1);
+      const rects = range.getClientRects();
+      if (!rects.length) return;
+      const top = rects[0].top;
+      if (prevTop !== null && top > prevTop + 2) {
+        wraps += 1;
+        if (word.test(prev) && word.test(ch))
+          splits.push(text.slice(Math.max(0, j - 20), j) + '|' + text.slice(j, j + 20));
+      }
+      prevTop = top; prev = ch;
+    });
+    const cs = getComputedStyle(pre);
+    const longest = Math.max(0, ...text.split('\n').map(l => l.length));
+    out.push({splits, wraps, longest, wordBreak: cs.wordBreak, whiteSpace: cs.whiteSpace,
+              scrollWidth: pre.scrollWidth, clientWidth: pre.clientWidth});
+    pre.style.maxWidth = old;
+  }
+  return out;
+}"""
+
+
 _SUMMARY_LINE = re.compile(r"^([a-z][a-z ]{0,30}): (.+)$")
 
 

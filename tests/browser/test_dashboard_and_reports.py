@@ -5,6 +5,9 @@
   free port; the page shows the explorer without an error; the leak-size slider
   moved to its end and the experiment switched to the small leak each give a new
   figure and change the summary lines (the first alarm time, the candidates).
+* ``test_dashboard_fits_1280x800``: in a 1280 x 800 window the four controls and the
+  figure (the four sensors in 2 x 2) lie within the viewport, unscrolled, and the figure
+  is not scaled below 0.9 of its size; again after switching to the small leak.
 * ``test_reports_render_equations_offline``: every notebook of ``notebooks/`` is
   converted to HTML exactly as ``transcend-lab reproduce`` does
   (``reports._write_html``; executing it is not needed for its markdown), then
@@ -123,6 +126,81 @@ def test_dashboard_slider_draws_a_new_figure(browser, voila) -> None:
         assert "Rleak-" in sum2["candidates"]
         page.screenshot(path=str(lab.SHOTS_DIR / "dashboard__03_small-leak.png"),
                         full_page=True)
+    finally:
+        ctx.close()
+
+
+#: The review's screen, and the legibility floor: the figure is drawn at 100 dpi with
+#: its smallest labels at 8 pt (11 px), so shown at >= 0.9 of its size they stay >= 10 px.
+REVIEW_VIEWPORT = {"width": 1280, "height": 800}
+MIN_FIGURE_SCALE = 0.9
+
+_JS_LAYOUT = """() => {
+  const box = e => { const b = e.getBoundingClientRect();
+                     return {top: b.top, bottom: b.bottom, left: b.left, right: b.right}; };
+  const imgs = document.querySelectorAll('.widget-output img');
+  const img = imgs[imgs.length - 1];
+  return {figure: img ? box(img) : null,
+          scale: img && img.naturalWidth ? img.clientWidth / img.naturalWidth : null,
+          controls: Array.from(document.querySelectorAll(
+              '.widget-slider, .widget-toggle-buttons')).map(e => ({
+                  label: e.textContent.trim().slice(0, 20), ...box(e)})),
+          width: window.innerWidth, height: window.innerHeight};
+}"""
+
+
+def _layout_failures(page, what: str) -> list[str]:
+    got = page.evaluate(_JS_LAYOUT)
+    out = []
+    fig = got["figure"]
+    if fig is None:
+        return [f"{what}: no figure"]
+    # the four sensor panels are the figure (2 x 2): all of it in view, unscrolled
+    if fig["top"] < 0 or fig["bottom"] > got["height"] or fig["right"] > got["width"]:
+        out.append(f"{what}: the figure {fig} is not within the {got['width']} x "
+                   f"{got['height']} viewport")
+    if got["scale"] is not None and got["scale"] < MIN_FIGURE_SCALE:
+        out.append(f"{what}: the figure is shown at {got['scale']:.2f} of its size "
+                   f"(labels under 10 px)")
+    if len(got["controls"]) != 4:
+        out.append(f"{what}: {len(got['controls'])} controls found, expected 4")
+    for c in got["controls"]:
+        if c["top"] < 0 or c["bottom"] > got["height"]:
+            out.append(f"{what}: the control {c['label']!r} is below the fold: {c}")
+    return out
+
+
+def test_dashboard_fits_1280x800(browser, voila) -> None:
+    """At 1280 x 800 the dashboard shows its controls and all four sensor panels without
+    scrolling (they were a column of panels, P1 and P2 below the fold), at a legible
+    size, also after a knob changed the summary above the figure."""
+    from playwright.sync_api import TimeoutError as PWTimeout
+
+    ctx = browser.new_context(viewport=REVIEW_VIEWPORT)
+    page = ctx.new_page()
+    try:
+        for attempt in (1, 2, 3):  # as in test_dashboard_slider_draws_a_new_figure
+            try:
+                page.goto(voila.base + "/", wait_until="domcontentloaded", timeout=90_000)
+                page.wait_for_selector(".widget-output img", timeout=90_000)
+                break
+            except PWTimeout:
+                if attempt == 3:
+                    raise AssertionError("the dashboard did not show its figure in three "
+                                         "loads of 90 s:\n" + voila.log_tail()) from None
+                page.close()
+                page = ctx.new_page()
+        page.wait_for_timeout(500)  # the image laid out
+        lab.SHOTS_DIR.mkdir(parents=True, exist_ok=True)
+        page.screenshot(path=str(lab.SHOTS_DIR / "dashboard__1280x800_start.png"))
+        failures = _layout_failures(page, "large leak")
+        src = _figure_src(page)
+        page.locator(".widget-toggle-button", has_text="small_leak").click()
+        _wait_new_figure(page, src)
+        page.wait_for_timeout(500)
+        page.screenshot(path=str(lab.SHOTS_DIR / "dashboard__1280x800_small-leak.png"))
+        failures += _layout_failures(page, "small leak")
+        assert not failures, "\n  ".join(["the dashboard at 1280 x 800:", *failures])
     finally:
         ctx.close()
 

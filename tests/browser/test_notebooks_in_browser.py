@@ -7,6 +7,9 @@
   controls are those listed in ``explorers.json``, from which the tests below are
   generated (a knob added to an explorer fails here until it is listed, so it
   cannot go untested).
+* ``test_explorer_summary_wraps_at_words[NB]``: at 1280 x 800 (and with the text
+  narrowed so that it must wrap) the ``key: value`` lines an explorer prints break only
+  between words, never inside one, and stay within the output area.
 * ``test_slider_changes_figure[NB-eK-LABEL]``: the slider's handle to its end
   (End key), then to its start (Home): the figure shown under the explorer (the
   last ``img`` of its output) must change each time, without an error, and so
@@ -101,6 +104,53 @@ def test_explorer_inventory(notebooks, notebook: str) -> None:
         f"{notebook}: explorers in JupyterLab differ from explorers.json "
         f"({run.describe_failure()}).\n  shown:    {json.dumps(found, ensure_ascii=False)}"
         f"\n  expected: {json.dumps(expected, ensure_ascii=False)}")
+
+
+#: The review's screen: the summary must read cleanly in JupyterLab at this size.
+REVIEW_VIEWPORT = {"width": 1280, "height": 800}
+#: A width [px] at which every summary line of more than 70 characters must wrap (the
+#: output's monospace is about 8 px a character).
+NARROW_SUMMARY = 420
+
+
+@pytest.mark.parametrize("notebook", [nb for nb in NOTEBOOKS if INVENTORY.get(nb)])
+def test_explorer_summary_wraps_at_words(notebooks, notebook: str) -> None:
+    """At 1280 x 800, the lines each explorer prints above its figure break only between
+    words (JupyterLab's ``word-break: break-all`` for output text cut them inside a
+    word), also when its text is narrowed to :data:`NARROW_SUMMARY` px so that long
+    lines must wrap, and never run out of the output area."""
+    _skip_without_data(notebook)
+    run = notebooks.get(notebook)
+    assert run.error is None, f"{notebook}: {run.error}"
+    page = run.page.page
+    size = page.viewport_size
+    page.set_viewport_size(REVIEW_VIEWPORT)
+    failures = []
+    try:
+        page.wait_for_timeout(300)  # JupyterLab lays the panels out again
+        for ex in run.explorers:
+            i = ex["index"]
+            page.locator(f'[data-bt-explorer="{i}"] .widget-output').last \
+                .scroll_into_view_if_needed()
+            run.page.screenshot(i, "summary at 1280x800")
+            for narrow in (None, NARROW_SUMMARY):
+                pres = page.evaluate(lab.JS_SUMMARY_WRAP, [i, narrow])
+                assert pres, f"{notebook} explorer {i}: no printed text in its output"
+                for k, pre in enumerate(pres):
+                    where = f"explorer {i} text {k}" + (f" at {narrow} px" if narrow else "")
+                    if pre["splits"]:
+                        failures.append(f"{where}: lines broken inside a word "
+                                        f"({pre['wordBreak']}): {pre['splits'][:4]}")
+                    if pre["scrollWidth"] > pre["clientWidth"] + 1:
+                        failures.append(f"{where}: wider than its area "
+                                        f"({pre['scrollWidth']} > {pre['clientWidth']} px)")
+                    if narrow and pre["longest"] > NARROW_SUMMARY / 6 and not pre["wraps"]:
+                        failures.append(f"{where}: a line of {pre['longest']} characters "
+                                        "did not wrap (the check saw no line break)")
+    finally:
+        if size:
+            page.set_viewport_size(size)
+    assert not failures, f"{notebook}:\n  " + "\n  ".join(failures)
 
 
 def _meaning_failures(notebook: str, explorer: int, kind: str, label: str, report) -> list[str]:

@@ -72,7 +72,8 @@ def symbol_frame(result: DiagnosisResult, trace: SymbolTrace | pd.DataFrame | No
 
 
 def plot_transient(run: Any, window: tuple[float, float] | None = None, median: int = 5,
-                   title: str | None = None, show_raw: bool = True) -> Figure:
+                   title: str | None = None, show_raw: bool = True, columns: int = 1,
+                   figsize: tuple[float, float] | None = None) -> Figure:
     """Fig. 5(a) / Fig. 6: the four measurements with the diagnosis steps marked.
 
     Parameters
@@ -88,6 +89,12 @@ def plot_transient(run: Any, window: tuple[float, float] | None = None, median: 
         Figure title (default: the recording's description).
     show_raw : bool
         Draw the raw samples in light grey under the filtered signal.
+    columns : int
+        Panels per row: 1 (a column, each panel's legend beside it) or more (a grid,
+        e.g. 2 for the four sensors in 2 x 2 as the dashboard shows them, with one
+        legend for all panels under them).
+    figsize : (float, float), optional
+        Figure size [in] (default: 9.5 wide, 1.7 per row of panels).
 
     Returns
     -------
@@ -96,9 +103,16 @@ def plot_transient(run: Any, window: tuple[float, float] | None = None, median: 
         diagnosis step (numbered, as the paper's time points); solid red: the
         first alarm; dashed black: the fault time (ground truth, if known);
         a grey triangle marks the step at which the signal was suspended.
+
+    Raises
+    ------
+    ValueError
+        If ``columns`` is smaller than 1.
     """
     from ...signals.median import median_filter
 
+    if columns < 1:
+        raise ValueError(f"columns: expected >= 1, got {columns!r}")
     rec, trace, result = run.recording, run.trace, run.result
     frame = rec.frame
     t = frame["time"].to_numpy(dtype=float)
@@ -112,11 +126,18 @@ def plot_transient(run: Any, window: tuple[float, float] | None = None, median: 
         else:
             window = (float(t[0]), float(t[-1]))
     sel = (t >= window[0]) & (t <= window[1])
-    fig, axes = plt.subplots(len(signals), 1, sharex=True, figsize=(9.5, 1.7 * len(signals) + 0.8),
-                             squeeze=False)
+    grid = columns > 1
+    n_cols = min(columns, max(len(signals), 1))
+    n_rows = -(-max(len(signals), 1) // n_cols)
+    fig, axes = plt.subplots(n_rows, n_cols, sharex=True, squeeze=False,
+                             figsize=figsize or (9.5, 1.7 * n_rows + 0.8),
+                             layout="constrained" if grid else None)
+    panels = list(axes.flat)
+    for ax in panels[len(signals):]:
+        ax.set_visible(False)
     units = rec.units
     fault = rec.fault
-    for ax, s in zip(axes[:, 0], signals, strict=True):
+    for ax, s in zip(panels, signals, strict=False):
         y = frame[s].to_numpy(dtype=float)
         yf = median_filter(y, length=median) if median > 1 else y
         if show_raw and median > 1:
@@ -138,11 +159,12 @@ def plot_transient(run: Any, window: tuple[float, float] | None = None, median: 
             ax.plot([ts], [hi + 0.5 * pad], marker="v", color="0.3", ms=6, ls="none",
                     label="suspended")
         ax.set_ylabel(f"{s} [{_UNITS.get(units.get(s, ''), units.get(s, ''))}]")
-        # the legend beside the panel, never on the data
-        ax.legend(loc="upper left", bbox_to_anchor=(1.005, 1.0), fontsize=7, frameon=False,
-                  borderaxespad=0.0)
+        if not grid:  # the legend beside the panel, never on the data
+            ax.legend(loc="upper left", bbox_to_anchor=(1.005, 1.0), fontsize=7, frameon=False,
+                      borderaxespad=0.0)
         ax.grid(alpha=0.25)
-    top = axes[0, 0]
+    if grid:
+        _grid_legend(fig, panels[:len(signals)], median)
     shown = {k: ts for k, ts in step_t.items() if window[0] <= ts <= window[1]}
     every = max(1, -(-len(shown) // 15))  # at most about 15 step numbers on top
     labelled = [k for k in shown if k % every == 0]
@@ -151,15 +173,40 @@ def plot_transient(run: Any, window: tuple[float, float] | None = None, median: 
         if labelled and max(shown) - labelled[-1] < max(2, every // 2 + 1):
             labelled.pop()
         labelled.append(max(shown))
-    for k in labelled:
-        top.annotate(str(k), (shown[k], 1.0), xycoords=("data", "axes fraction"),
-                     ha="center", va="bottom", fontsize=8, color="0.3")
-    axes[-1, 0].set_xlabel("time [s]  (dotted: end of diagnosis step n, numbered on top)")
+    for top in panels[:n_cols]:
+        for k in labelled:
+            top.annotate(str(k), (shown[k], 1.0), xycoords=("data", "axes fraction"),
+                         ha="center", va="bottom", fontsize=8, color="0.3")
+    xlabel = "time [s]  (dotted: end of diagnosis step n, numbered on top)"
+    if grid:
+        xlabel = "time [s]  (dotted: end of step n, numbered on top)"
+    for ax in axes[-1, :]:
+        ax.set_xlabel(xlabel, fontsize=9 if grid else None)
     axes[-1, 0].set_xlim(*window)
     fig.suptitle(title if title is not None else str(rec.meta.get("description", "")),
                  fontsize=10)
-    fig.tight_layout()
+    if not grid:
+        fig.tight_layout()
     return fig
+
+
+def _grid_legend(fig: Figure, panels: list[Any], median: int) -> None:
+    """One legend under a grid of :func:`plot_transient` panels, each entry once: the
+    filtered signals as one entry (each panel has its colour, its y label names the
+    signal), the raw samples, the first alarm, the fault and the suspension marker."""
+    from matplotlib.lines import Line2D
+
+    entries: dict[str, Any] = {}
+    for ax in panels:
+        for handle, label in zip(*ax.get_legend_handles_labels(), strict=True):
+            if label.endswith(f"(median {median})"):
+                label, handle = f"median {median}", Line2D([], [], color="0.25", lw=1.2)
+            elif "(median" not in label and label not in ("raw", "suspended") \
+                    and not label.startswith(("first alarm", "fault")):
+                continue  # an unfiltered signal's own line (median 1): named by its y label
+            entries.setdefault(label, handle)
+    fig.legend(list(entries.values()), list(entries), loc="outside lower center",
+               ncols=len(entries), fontsize=8, frameon=False)
 
 
 def _table_figure(cells: list[list[str]], columns: list[str], rows: list[str] | None,

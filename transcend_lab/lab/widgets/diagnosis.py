@@ -41,10 +41,10 @@ from ...systems.cooling.model import PAPER_FAULTS, cooling_model
 from ...systems.cooling.testbed import SCENARIOS, simulate
 from ...systems.cooling.testbed.scenarios import scaled_size
 from ..plots.isolation import plot_symbol_table, plot_transient
-from .explorer import add_summary, explorer
+from .explorer import add_summary, controls_beside, explorer
 
 __all__ = ["run_scenario", "show_diagnosis", "diagnosis_explorer", "knob_summary", "slope_bands",
-           "show_leak", "leak_dashboard", "DEFAULT_THRESHOLD", "NOISE_MIN"]
+           "show_leak", "leak_dashboard", "DEFAULT_THRESHOLD", "NOISE_MIN", "DASHBOARD_FIGSIZE"]
 
 #: GLR threshold of the default configuration (one false alarm per year per signal
 #: at the testbed's 50 Hz, window 250; :class:`~transcend_lab.monitor.MonitorConfig`).
@@ -288,11 +288,17 @@ def diagnosis_explorer(scenario: str = "large_leak") -> Any:
 LEAKS: tuple[str, ...] = ("large_leak", "small_leak")
 
 
+#: The dashboard's figure [in]: the four sensors in 2 x 2, drawn at 100 dpi about as wide
+#: as the output beside the controls at 1280 x 800 (so it is not scaled down), and low
+#: enough for the controls, the summary lines and all four panels to fit without scrolling.
+DASHBOARD_FIGSIZE: tuple[float, float] = (9.0, 4.7)
+
+
 def show_leak(scenario: str = "large_leak", size_factor: float = 1.0,
               noise_scale: float = 1.0, seed: int = 0) -> Figure:
-    """One leak experiment for the dashboard: the four signals with the diagnosis steps
-    (Fig. 5(a) / 6(a), :func:`~transcend_lab.lab.plots.isolation.plot_transient`) and the
-    :func:`knob_summary` lines (alarm, symbols, candidates).
+    """One leak experiment for the dashboard: the four signals, in 2 x 2, with the
+    diagnosis steps (Fig. 5(a) / 6(a), :func:`~transcend_lab.lab.plots.isolation.plot_transient`)
+    and the :func:`knob_summary` lines (alarm, symbols, candidates).
 
     Parameters
     ----------
@@ -314,7 +320,8 @@ def show_leak(scenario: str = "large_leak", size_factor: float = 1.0,
     rec = run.recording
     size = float(rec.meta["fault"]["size"])
     fig = plot_transient(run, title=f"{scenario}: {rec.meta['fault']['name']}, "
-                                    f"{size:.2g} mm leak, seed {seed}")
+                                    f"{size:.2g} mm leak, seed {seed}",
+                         columns=2, figsize=DASHBOARD_FIGSIZE)
     add_summary(fig, knob_summary(run, band_knob=False, fault_params=_fault_params(True)))
     return fig
 
@@ -323,19 +330,23 @@ def leak_dashboard() -> Any:
     """The large-leak / small-leak explorer served by ``make dashboard`` (Voila).
 
     Knobs: the experiment, the leak size (× the documented diameter), the noise
-    level and the seed; every slider updates on release.
+    level and the seed; every slider updates on release.  The knobs stand in a column
+    left of the summary lines and the 2 x 2 figure (:func:`show_leak`), so that at
+    1280 x 800 all of it is in view without scrolling.
     """
     import ipywidgets as W
 
     slow = {"continuous_update": False}
     style = {"description_width": "initial"}
-    return explorer(
+    w = explorer(
         show_leak,
         scenario=W.ToggleButtons(options=list(LEAKS), value="large_leak",
-                                 description="experiment", style=style),
+                                 description="experiment",
+                                 style={**style, "button_width": "110px"}),
         size_factor=W.FloatSlider(value=1.0, min=0.25, max=2.0, step=0.25,
                                   description="leak size ×", style=style, **slow),
         noise_scale=W.FloatSlider(value=1.0, min=NOISE_MIN, max=4.0, step=0.25,
                                   description="noise ×", style=style, **slow),
         seed=W.IntSlider(value=0, min=0, max=19, description="seed", style=style, **slow),
     )
+    return controls_beside(w, width="300px")

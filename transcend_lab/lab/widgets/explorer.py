@@ -12,7 +12,18 @@ plotting function so that every redraw
    is not shown twice).
 
 A ``ValueError`` of the wrapped function (a setting the pipeline rejects) is shown
-as one line instead of a traceback.  The summary lines are what the browser suite
+as one line instead of a traceback.
+
+The printed lines wrap at spaces when they are wider than the output area: JupyterLab
+and Voila style every output ``pre`` with ``word-break: break-all``, which cut a
+long ``assumptions: ...`` line inside a word.  Each explorer carries the class
+:data:`EXPLORER_CLASS` and a hidden ``HTML`` widget holding :data:`SUMMARY_CSS`
+(``word-break: normal``: lines break between words; a single word wider than the
+whole area still breaks rather than overflow).  The text itself is unchanged, so each
+``key: value`` line stays one line of the output's text.  :func:`controls_beside`
+puts an explorer's controls in a column left of its output (the dashboard).
+
+The summary lines are what the browser suite
 (``tests/browser``) compares, through ``tests/browser/explorers.json``, to check that
 moving a knob changes something that matters, not only pixels.
 
@@ -36,10 +47,18 @@ from typing import Any
 
 from matplotlib.figure import Figure
 
-__all__ = ["SUMMARY_GID", "add_summary", "summary_lines", "explorer", "show_figure"]
+__all__ = ["SUMMARY_GID", "EXPLORER_CLASS", "SUMMARY_CSS", "add_summary", "summary_lines",
+           "explorer", "show_figure", "controls_beside"]
 
 #: ``gid`` of the figure text that holds the summary lines.
 SUMMARY_GID = "transcend-summary"
+#: CSS class of every explorer's box (``ipywidgets.interactive``).
+EXPLORER_CLASS = "transcend-explorer"
+#: The style an explorer adds to the page: its printed lines wrap between words.
+#: (More specific than JupyterLab's ``.jp-OutputArea-output pre``, which sets
+#: ``word-break: break-all``; Voila uses the same output area.)
+SUMMARY_CSS = (f".{EXPLORER_CLASS} .jp-OutputArea-output pre "
+               "{ white-space: pre-wrap; word-break: normal; overflow-wrap: break-word; }")
 
 
 def add_summary(fig: Figure, lines: Mapping[str, str], fontsize: float = 8.0) -> None:
@@ -98,10 +117,20 @@ def show_figure(fig: Any) -> None:
     display(Image(data=png, format="png"))
 
 
+def _summary_style() -> Any:
+    """A hidden ``HTML`` widget holding :data:`SUMMARY_CSS` (an ``HTML`` widget's value
+    is put into the page as it is, so its ``<style>`` applies to the whole page)."""
+    import ipywidgets as W
+
+    return W.HTML(f"<style>{SUMMARY_CSS}</style>", layout=W.Layout(display="none"))
+
+
 def explorer(func: Callable[..., Figure], **controls: Any) -> Any:
     """``ipywidgets.interactive(func, **controls)`` that displays what ``func`` returns.
 
-    ``w.result`` is the current figure (``None`` after a rejected setting).
+    ``w.result`` is the current figure (``None`` after a rejected setting).  The box
+    has the class :data:`EXPLORER_CLASS` and, after the output, a hidden style widget
+    (:data:`SUMMARY_CSS`: the printed summary wraps between words).
     """
     import ipywidgets as W
 
@@ -115,4 +144,34 @@ def explorer(func: Callable[..., Figure], **controls: Any) -> Any:
         show_figure(fig)
         return fig
 
-    return W.interactive(show, **controls)
+    w = W.interactive(show, **controls)
+    w.add_class(EXPLORER_CLASS)
+    w.children = (*w.children, _summary_style())
+    return w
+
+
+def controls_beside(w: Any, width: str = "320px") -> Any:
+    """Put the controls of explorer ``w`` in a column of ``width`` left of its output.
+
+    Parameters
+    ----------
+    w : ipywidgets.interactive
+        From :func:`explorer`; rearranged in place (its controls, output and
+        ``w.result`` are the same objects).
+    width : str
+        CSS width of the controls' column; the output takes the rest of the row.
+
+    Returns
+    -------
+    ipywidgets.interactive
+        ``w``.
+    """
+    import ipywidgets as W
+
+    controls = [c for c in w.children if c is not w.out and not isinstance(c, W.HTML)]
+    others = [c for c in w.children if isinstance(c, W.HTML)]
+    column = W.VBox(controls, layout=W.Layout(width=width, flex="0 0 auto", margin="0 16px 0 0"))
+    w.out.layout = W.Layout(flex="1 1 auto", min_width="0")
+    w.layout = W.Layout(flex_flow="row", align_items="flex-start")
+    w.children = (column, w.out, *others)
+    return w
