@@ -13,6 +13,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
+import transcend_lab as tl
 from transcend_lab.core.symbols import Fault, Feature, Signature
 from transcend_lab.diagnosis.engine import Refutation
 from transcend_lab.diagnosis.refinement import refine_step
@@ -99,12 +100,23 @@ def test_bad_grid_arguments_name_the_field(kwargs: dict, field: str) -> None:
         build_grid(**kwargs)
 
 
-def test_quick_grid_covers_every_scenario() -> None:
+def test_quick_grid_covers_every_scenario_of_the_models_faults() -> None:
+    from transcend_lab.systems.cooling.constants import FAULT_PARAMETERS
     from transcend_lab.systems.cooling.testbed import SCENARIOS
 
     q = grid.QUICK
     specs = build_grid(None, sizes=q.sizes, noise=q.noise, seeds=q.seeds, draws=q.draws)
-    assert {s.scenario for s in specs} == set(SCENARIOS)
+    extended = {"upper_hose_leak", "air_charge_loss"}   # faults outside the paper's set
+    assert {s.scenario for s in specs} == set(SCENARIOS) - extended
+    assert len(specs) == 112
+    # the model with every fault the plant can take: every scenario
+    specs = build_grid(None, sizes=q.sizes, noise=q.noise, seeds=q.seeds, draws=q.draws,
+                       params=FAULT_PARAMETERS)
+    assert {s.scenario for s in specs} == set(SCENARIOS) and len(specs) == 128
+    # the default model's own parameters (Ipump declared fast) give the default set
+    tcg = tl.cooling_model()
+    own = {*tcg.params(), *tcg.fast_params()}
+    assert grid.default_scenarios(own) == grid.default_scenarios()
     full = grid.FULL
     cell = full.seeds * full.draws
     assert cell >= 10 and len(full.noise) >= 3 and min(full.sizes) <= 0.1

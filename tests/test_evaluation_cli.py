@@ -16,7 +16,7 @@ import pytest
 
 from transcend_lab.lab.cli import main
 from transcend_lab.lab.evaluation import read_runs
-from transcend_lab.systems.cooling.testbed import SCENARIOS
+from transcend_lab.lab.evaluation.grid import default_scenarios
 
 KEYS = ("runs", "true_fault_kept_rate", "false_positive_rate", "false_negative_rate",
         "mean_candidates", "exact_rate", "mean_detection_time_s", "mean_isolation_time_s",
@@ -25,34 +25,35 @@ KEYS = ("runs", "true_fault_kept_rate", "false_positive_rate", "false_negative_r
 
 def test_quick_smoke_covers_every_scenario_and_writes_every_file(
         tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    names = default_scenarios()            # the default model's faults and nominal
     out = tmp_path / "quick"
     status = main(["evaluate", "--quick", "--seeds", "1", "--draws", "1", "--sizes", "1",
                    "--pre-fault", "10", "--duration", "30", "--workers", "0", "--no-progress",
                    "-o", str(out)])
     assert status == 0
     printed = capsys.readouterr().out
-    for name in SCENARIOS:
+    for name in names:
         assert name in printed
     assert "overall" in printed and "lost runs" in printed
     m = json.loads((out / "metrics.json").read_text())
     for key in KEYS:
         assert key in m, key
-    assert m["runs"] == len(SCENARIOS)
-    assert set(m["per_scenario"]) == set(SCENARIOS)
+    assert m["runs"] == len(names)
+    assert set(m["per_scenario"]) == set(names)
     for key in ("true_fault_kept_rate", "false_positive_rate", "false_negative_rate",
                 "exact_rate", "utility"):
         assert m[key] is None or 0.0 <= m[key] <= 1.0, key
     assert m["settings"]["quick"] is True and m["settings"]["engine"] == "serial"
     runs = read_runs(out)
-    assert len(runs) == len(SCENARIOS) and list(runs["run_id"]) == list(range(len(runs)))
-    assert set(runs["scenario"]) == set(SCENARIOS)
+    assert len(runs) == len(names) and list(runs["run_id"]) == list(range(len(runs)))
+    assert set(runs["scenario"]) == set(names)
     for name in ("runs.parquet", "draws.csv", "lost_runs.csv", "kept_and_size.png",
                  "times.png", "confusion.png", "accuracy_vs_size.png",
                  "accuracy_vs_noise.png", "detection_vs_effect.png", "lost_by_rule.png"):
         assert (out / name).exists(), name
     assert (runs["status"] == "ok").all(), runs.loc[runs["status"] != "ok", "error"].tolist()
     faulty = runs[runs["fault"].notna()]
-    assert len(faulty) == len(SCENARIOS) - 1 and faulty["effect_h"].notna().all()
+    assert len(faulty) == len(names) - 1 and faulty["effect_h"].notna().all()
     assert runs.loc[runs["fault"].isna(), "effect_h"].isna().all()
 
 
@@ -111,3 +112,23 @@ def test_an_unreachable_scheduler_exits_2_with_one_line(
     assert len(err) == 1, err
     assert err[0].startswith(f"transcend-lab: error: scheduler: cannot reach {address}")
     assert not (tmp_path / "out").exists()
+
+
+def test_the_model_with_every_fault_evaluates_the_extended_scenarios(
+        tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    out = tmp_path / "all"
+    assert main(["evaluate", "--model", "cooling_all", "--scenarios", "air_charge_loss",
+                 "--seeds", "1", "--draws", "1", "--sizes", "1", "--duration", "40",
+                 "--workers", "0", "--no-progress", "-o", str(out)]) == 0
+    m = json.loads((out / "metrics.json").read_text())
+    assert m["settings"]["model"] == "cooling_all"
+    assert m["per_scenario"]["air_charge_loss"]["true_fault_kept_rate"] == 1.0
+    # the default model cannot name the fault: the run is not counted as kept or lost
+    capsys.readouterr()
+    out2 = tmp_path / "default"
+    assert main(["evaluate", "--scenarios", "air_charge_loss", "--seeds", "1", "--draws", "1",
+                 "--sizes", "1", "--duration", "40", "--workers", "0", "--no-progress",
+                 "-o", str(out2)]) == 0
+    m2 = json.loads((out2 / "metrics.json").read_text())
+    assert m2["settings"]["model"] == "cooling"
+    assert m2["per_scenario"]["air_charge_loss"]["true_fault_kept_rate"] is None
