@@ -2,7 +2,8 @@
 
 Issue 11's benchmark, two parts.
 
-* **Cost.**  Every fault scenario of the testbed (seed 0, its own duration) is
+* **Cost.**  Every fault scenario of the default model's faults (seed 0, its own
+  duration; ``lab.evaluation.grid.default_scenarios``) is
   diagnosed without identification, then
   :func:`transcend_lab.systems.cooling.identification.identify` is timed on the
   result (best of ``repeat`` runs, wall clock, one process).  Rows: the slowest
@@ -34,7 +35,7 @@ from pathlib import Path
 import pandas as pd
 
 from bench.common import row
-from transcend_lab.lab.evaluation.grid import RunSpec
+from transcend_lab.lab.evaluation.grid import RunSpec, default_scenarios
 from transcend_lab.lab.studies.identification import identification_run, sweep_metrics
 from transcend_lab.pipeline import diagnose_recording
 from transcend_lab.systems.cooling import identification as ci
@@ -68,7 +69,9 @@ def _cost(names: list[str], repeat: int, plant: dict | None = None
 
 
 def run(quick: bool, out_dir: Path, workers: int = 2) -> dict:
-    faults = [n for n, s in SCENARIOS.items() if s.fault is not None]
+    # the scenarios of the default model's faults (the evaluation's default set): the
+    # two faults outside the paper's set have no name in that model
+    faults = [n for n in default_scenarios() if SCENARIOS[n].fault is not None]
     names = ["large_leak", "small_leak", "radiator_clog"] if quick else faults
     cost = _cost(names, 1 if quick else 2)
     slow = max(cost, key=lambda n: cost[n]["identify_s"])
