@@ -14,7 +14,7 @@ import numpy as np
 from scipy.integrate import odeint
 
 from ..constants import SENSORS, PlantParams
-from ..testbed.plant import _OUTPUT_FIELDS, rhs_for, steady_state
+from ..testbed.plant import _OUTPUT_FIELDS, jac_for, rhs_for, steady_state
 from ..testbed.plant import outputs as _outputs
 from ..testbed.sensors import first_order_lag
 from .fault_models import FaultModel
@@ -28,8 +28,10 @@ _STATE_INDEX = {"I_e": 0, "I_ro": 1}   # an inertance step rescales this flow (m
 
 
 def _odeint(y0: np.ndarray, t: np.ndarray, p: PlantParams, ramp: tuple | None) -> np.ndarray:
-    y, info = odeint(rhs_for(p, ramp), y0, t, tfirst=True, rtol=_RTOL, atol=_ATOL,
-                     full_output=True, mxstep=20000, mxords=2)
+    # the written-out Jacobian (jac_for) spares LSODA nine right-hand sides per
+    # refactorisation; None (an upper-hose hole) leaves it to finite differences
+    y, info = odeint(rhs_for(p, ramp), y0, t, Dfun=jac_for(p, ramp), tfirst=True,
+                     rtol=_RTOL, atol=_ATOL, full_output=True, mxstep=20000, mxords=2)
     if info["message"] != "Integration successful.":
         raise RuntimeError(f"plant integration failed: {info['message']}")
     return y

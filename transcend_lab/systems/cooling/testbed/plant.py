@@ -69,7 +69,7 @@ from ..constants import FAULT_PARAMETERS, SAMPLE_TIME, G, PlantParams, leak_area
 
 __all__ = [
     "PlantParams", "FaultEvent", "SteadyState", "STATE_NAMES", "FAULT_PARAMETERS",
-    "steady_state", "simulate_plant", "rhs", "rhs_for", "leak_area",
+    "steady_state", "simulate_plant", "rhs", "rhs_for", "jac_for", "leak_area",
 ]
 
 STATE_NAMES = ("Q_e", "Q_ro", "q_top", "p2", "T_m", "T_b", "T_th", "T_r", "T_wax")
@@ -262,6 +262,131 @@ def rhs_for(p: PlantParams, ramp: tuple | None = None) -> Callable[[float, Any],
         return [dQ_e, dQ_ro, dq_top, dp2, dT_m, dT_b, dT_th, dT_r, dT_wax]
 
     return f
+
+
+def jac_for(p: PlantParams, ramp: tuple | None = None
+            ) -> Callable[[float, Any], list[list[float]]] | None:
+    """The Jacobian ``J(t, y)[i][j] = d f_i / d y_j`` of :func:`rhs_for`, or None.
+
+    Written out from the same equations, so that a stiff integrator (LSODA) need not
+    estimate it by nine extra right-hand-side calls per refactorisation.  The
+    clipped quantities (the air volume's floor, the thermostat's and the wetted
+    fraction's limits, the cap's relief, upwind advection) take the derivative of the
+    branch they are on.  None for an upper-hose hole (``a_leak_up > 0``, or ramped):
+    its loop with P1 is left to finite differences.
+
+    Examples
+    --------
+    >>> p = PlantParams()
+    >>> y = steady_state(p).state
+    >>> J = np.array(jac_for(p)(0.0, y))
+    >>> f, h = rhs_for(p), 1e-7 * np.maximum(np.abs(y), 1e-6)
+    >>> fd = np.array([(np.array(f(0.0, y + h[j] * np.eye(9)[j])) - np.array(f(0.0, y)))
+    ...                / h[j] for j in range(9)]).T
+    >>> bool(np.allclose(J, fd, rtol=1e-4, atol=1e-6 * np.abs(fd).max()))
+    True
+    """
+    if p.a_leak_up > 0.0 or (ramp is not None and ramp[0] == "a_leak_up"):
+        return None
+    fixed = tuple(getattr(p, f) for f in _RAMP_ORDER)
+    if ramp is not None:
+        name, r0, r1, t0, t1 = ramp
+        if name not in _RAMP_ORDER:
+            raise ValueError(f"ramp: field {name!r} cannot be ramped")
+        j, span = _RAMP_ORDER.index(name), t1 - t0
+    rho, cp, g_z2 = p.rho, p.cp, p.rho * G * p.z_P2
+    V_b, V_th, V_r, V_tot = p.V_b, p.V_th, p.V_r, p.V_b + p.V_th + p.V_r
+    V_air_cold, bV, T_fill = p.V_air_cold, p.beta * p.V_sys, p.T_fill
+    p_atm, pV = p.p_atm, p.p_atm * p.V_air_cold
+    T_open, T_band, x_min = p.T_open, p.T_full - p.T_open, p.x_min
+    k_th_open, R_pump, I_e, I_ro = p.k_th_open, p.R_pump, p.I_e, p.I_ro
+    G_cap, P_cap, C_lh = p.G_cap, p.P_cap, p.C_lh
+    rc = rho * cp
+    V_head, V_core, wet_min = p.V_head, p.V_core, p.wet_min
+    G_nat, G_fan = p.G_rad_nat, p.G_rad0 - p.G_rad_nat
+    Gj, Gme, T_amb, Cm, Gth, tau_wax = p.Gj, p.Gme, p.T_amb, p.Cm, p.Gth, p.tau_wax
+    rcV_b, rcV_th, rcV_r = rc * V_b, rc * V_th, rc * V_r
+    # d V_air / d (T_b, T_th, T_r)
+    dV_T = (-bV * V_b / V_tot, -bV * V_th / V_tot, -bV * V_r / V_tot)
+
+    def jac(t: float, y: Any) -> list[list[float]]:
+        Q_e, Q_ro, q_top, p2, T_m, T_b, T_th, T_r, T_wax = (
+            y.tolist() if isinstance(y, np.ndarray) else y)
+        if ramp is None:
+            k_hlo, k_block, k_rad, s, s_fan, a_leak, a_lrad, k_uh, xs, _a_lup, c_air = fixed
+        else:
+            v = list(fixed)
+            u = (t - t0) / span
+            u = 0.0 if 0.0 > u else u
+            v[j] = r0 + (r1 - r0) * (1.0 if 1.0 < u else u)
+            k_hlo, k_block, k_rad, s, s_fan, a_leak, a_lrad, k_uh, xs, _a_lup, c_air = v
+        tbar = (V_b * T_b + V_th * T_th + V_r * T_r) / V_tot
+        V_air = V_air_cold - q_top - bV * (tbar - T_fill)
+        floor = 1e-5 > V_air
+        V_air = 1e-5 if floor else V_air
+        P_top = pV / (c_air * V_air) - p_atm
+        # d P_top / d V_air, and the air volume's own derivatives (0 on its floor)
+        Pv = -pV / (c_air * V_air * V_air)
+        dVq, dVb, dVth, dVr = (0.0, 0.0, 0.0, 0.0) if floor else (-1.0, *dV_T)
+        if xs == xs:
+            x, dx = xs, 0.0
+        else:
+            x = (T_wax - T_open) / T_band
+            dx = 1.0 / T_band
+            if x_min >= x:
+                x, dx = x_min, 0.0
+            elif x >= 1.0:
+                x, dx = 1.0, 0.0
+        aQe, aQro = abs(Q_e), abs(Q_ro)
+        k_th = k_th_open / (x * x)
+        # engine branch
+        r0_ = [0.0] * 9
+        r0_[0] = (-s * R_pump - 2.0 * (k_hlo + k_block + k_th) * aQe - 2.0 * k_uh * aQe) / I_e
+        r0_[3] = 1.0 / I_e
+        r0_[2] = -Pv * dVq / I_e
+        r0_[5] = -Pv * dVb / I_e
+        r0_[6] = -Pv * dVth / I_e
+        r0_[7] = -Pv * dVr / I_e
+        r0_[8] = 2.0 * k_th_open / (x * x * x) * dx * Q_e * aQe / I_e
+        # radiator outflow
+        r1_ = [0.0] * 9
+        r1_[1] = -2.0 * k_rad * aQro / I_ro
+        r1_[3] = -1.0 / I_ro
+        r1_[2] = Pv * dVq / I_ro
+        r1_[5] = Pv * dVb / I_ro
+        r1_[6] = Pv * dVth / I_ro
+        r1_[7] = Pv * dVr / I_ro
+        # top tank: the outflows through the cap and a top-tank hole follow P_top
+        dout = (G_cap if P_top > P_cap else 0.0) + (
+            0.0 if a_lrad <= 0.0 else _orifice_slope(a_lrad, P_top, rho))
+        r2_ = [1.0, -1.0, -dout * Pv * dVq, 0.0, 0.0, -dout * Pv * dVb, -dout * Pv * dVth,
+               -dout * Pv * dVr, 0.0]
+        # lower hose
+        r3_ = [-1.0 / C_lh, 1.0 / C_lh, 0.0,
+               -(0.0 if a_leak <= 0.0 else _orifice_slope(a_leak, p2 - g_z2, rho)) / C_lh,
+               0.0, 0.0, 0.0, 0.0, 0.0]
+        # thermal chain
+        Qp, dQp = (Q_e, 1.0) if Q_e > 0.0 else (0.0, 0.0)
+        wet = 1.0 - (V_air - V_head) / V_core
+        dwet = -1.0 / V_core
+        if wet_min > wet:
+            wet, dwet = wet_min, 0.0
+        elif wet > 1.0:
+            wet, dwet = 1.0, 0.0
+        G0 = G_nat + G_fan * s_fan
+        G_rad = G0 * wet
+        dG = G0 * dwet * (T_r - T_amb) / rcV_r          # d(G_rad (T_r - T_amb))/dV / rcV_r
+        r4_ = [0.0, 0.0, 0.0, 0.0, -(Gj + Gme) / Cm, Gj / Cm, 0.0, 0.0, 0.0]
+        r5_ = [rc * dQp * (T_r - T_b) / rcV_b, 0.0, 0.0, 0.0, Gj / rcV_b,
+               (-Gj - rc * Qp) / rcV_b, 0.0, rc * Qp / rcV_b, 0.0]
+        r6_ = [rc * dQp * (T_b - T_th) / rcV_th, 0.0, 0.0, 0.0, 0.0, rc * Qp / rcV_th,
+               (-rc * Qp - Gth) / rcV_th, 0.0, 0.0]
+        r7_ = [rc * dQp * (T_th - T_r) / rcV_r, 0.0, -dG * dVq, 0.0, 0.0, -dG * dVb,
+               rc * Qp / rcV_r - dG * dVth, (-rc * Qp - G_rad) / rcV_r - dG * dVr, 0.0]
+        r8_ = [0.0, 0.0, 0.0, 0.0, 0.0, 1.0 / tau_wax, 0.0, 0.0, -1.0 / tau_wax]
+        return [r0_, r1_, r2_, r3_, r4_, r5_, r6_, r7_, r8_]
+
+    return jac
 
 
 def rhs(t: float, y: np.ndarray, p: PlantParams, ramp: tuple | None = None) -> list[float]:
