@@ -126,3 +126,13 @@ def test_the_cli_takes_cooling_all(tmp_path, capsys):
     assert math.isclose(doc["identification"][0]["diameter_mm"], 3.0, rel_tol=0.05)
     with pytest.raises(ValueError, match="built in Python"):
         tl.load_model("cooling_all")
+
+
+def test_every_fault_parameter_has_a_scenario_that_changes_it_in_the_plant():
+    # DESIGN's contract: one testbed scenario per fault of the cooling system's parameter
+    # names, each injecting a change of that parameter's plant field
+    from transcend_lab.systems.cooling.constants import FAULT_PARAMETERS
+
+    by_param = {tl.Fault.parse(s.fault).param for s in tl.testbed.SCENARIOS.values() if s.fault}
+    assert by_param == set(FAULT_PARAMETERS)
+    assert all(fp.field is not None for fp in FAULT_PARAMETERS.values())
