@@ -30,6 +30,28 @@ pytestmark = [pytest.mark.browser, pytest.mark.slow, pytest.mark.usefixtures("no
 DASHBOARD = lab.SOURCE_ROOT / "notebooks" / "dashboard" / "leak_dashboard.ipynb"
 
 
+def _load_dashboard(ctx, page, voila):
+    """The dashboard loaded in ``page`` until its figure shows; the page that has it.
+
+    Voila runs the notebook before it answers; a lost kernel message (see
+    reports.run_notebook) stalls it, seen twice in a row on a loaded machine: up to three
+    loads, each in a new page (a new kernel).
+    """
+    from playwright.sync_api import TimeoutError as PWTimeout
+
+    for attempt in (1, 2, 3):
+        try:
+            page.goto(voila.base + "/", wait_until="domcontentloaded", timeout=90_000)
+            page.wait_for_selector(".widget-output img", timeout=90_000)
+            return page
+        except PWTimeout:
+            if attempt == 3:
+                raise AssertionError("the dashboard did not show its figure in three "
+                                     "loads of 90 s:\n" + voila.log_tail()) from None
+            page.close()
+            page = ctx.new_page()
+    return page
+
 def _offline_page(browser):
     ctx = browser.new_context(viewport={"width": 1200, "height": 1000})
     page = ctx.new_page()
@@ -85,22 +107,7 @@ def test_dashboard_slider_draws_a_new_figure(browser, voila) -> None:
     ctx = browser.new_context(viewport={"width": 1200, "height": 1200})
     page = ctx.new_page()
     try:
-        from playwright.sync_api import TimeoutError as PWTimeout
-
-        # Voila runs the notebook before it answers; a lost kernel message (see
-        # reports.run_notebook) stalls it, seen twice in a row on a loaded machine: up to
-        # three loads, each in a new page (a new kernel)
-        for attempt in (1, 2, 3):
-            try:
-                page.goto(voila.base + "/", wait_until="domcontentloaded", timeout=90_000)
-                page.wait_for_selector(".widget-output img", timeout=90_000)
-                break
-            except PWTimeout:
-                if attempt == 3:
-                    raise AssertionError("the dashboard did not show its figure in three "
-                                         "loads of 90 s:\n" + voila.log_tail()) from None
-                page.close()
-                page = ctx.new_page()
+        page = _load_dashboard(ctx, page, voila)
         body = page.evaluate("() => document.body.innerText")
         assert lab.TRACEBACK not in body and lab.WIDGET_ERROR not in body, body[-2000:]
         src0, sum0 = _figure_src(page), _summary(page)
@@ -174,22 +181,10 @@ def test_dashboard_fits_1280x800(browser, voila) -> None:
     """At 1280 x 800 the dashboard shows its controls and all four sensor panels without
     scrolling (they were a column of panels, P1 and P2 below the fold), at a legible
     size, also after a knob changed the summary above the figure."""
-    from playwright.sync_api import TimeoutError as PWTimeout
-
     ctx = browser.new_context(viewport=REVIEW_VIEWPORT)
     page = ctx.new_page()
     try:
-        for attempt in (1, 2, 3):  # as in test_dashboard_slider_draws_a_new_figure
-            try:
-                page.goto(voila.base + "/", wait_until="domcontentloaded", timeout=90_000)
-                page.wait_for_selector(".widget-output img", timeout=90_000)
-                break
-            except PWTimeout:
-                if attempt == 3:
-                    raise AssertionError("the dashboard did not show its figure in three "
-                                         "loads of 90 s:\n" + voila.log_tail()) from None
-                page.close()
-                page = ctx.new_page()
+        page = _load_dashboard(ctx, page, voila)
         page.wait_for_timeout(500)  # the image laid out
         lab.SHOTS_DIR.mkdir(parents=True, exist_ok=True)
         page.screenshot(path=str(lab.SHOTS_DIR / "dashboard__1280x800_start.png"))

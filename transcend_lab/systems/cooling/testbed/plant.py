@@ -163,6 +163,53 @@ _RAMP_ORDER = ("k_hlo", "k_block", "k_rad", "s_pump", "s_fan", "a_leak", "a_leak
                "x_stuck", "a_leak_up", "c_air")
 
 
+class _Fields:
+    """The plant's coefficients as read once by :func:`rhs_for` and :func:`jac_for`.
+
+    ``fixed`` holds the fields of :data:`_RAMP_ORDER` (one of them may ramp), the
+    other attributes the constants both closures use (SI units; ``pV`` is
+    ``p_atm V_air_cold``, ``rc`` is ``rho cp``, ``g_z1``/``g_z2`` are ``rho g z`` of
+    the two taps).
+    """
+
+    def __init__(self, p: PlantParams, ramp: tuple | None) -> None:
+        self.fixed = tuple(getattr(p, f) for f in _RAMP_ORDER)
+        self.ramp = None
+        if ramp is not None:
+            name, r0, r1, t0, t1 = ramp
+            if name not in _RAMP_ORDER:
+                raise ValueError(f"ramp: field {name!r} cannot be ramped")
+            self.ramp = (_RAMP_ORDER.index(name), r0, r1, t0, t1 - t0)
+        self.rho, self.cp = p.rho, p.cp
+        self.g_z1, self.g_z2 = p.rho * G * p.z_P1, p.rho * G * p.z_P2
+        self.V_b, self.V_th, self.V_r = p.V_b, p.V_th, p.V_r
+        self.V_tot = p.V_b + p.V_th + p.V_r
+        self.V_air_cold, self.bV, self.T_fill = p.V_air_cold, p.beta * p.V_sys, p.T_fill
+        self.p_atm, self.pV = p.p_atm, p.p_atm * p.V_air_cold
+        self.T_open, self.T_band, self.x_min = p.T_open, p.T_full - p.T_open, p.x_min
+        self.k_th_open, self.H0, self.R_pump = p.k_th_open, p.H0, p.R_pump
+        self.I_e, self.I_ro = p.I_e, p.I_ro
+        self.G_cap, self.P_cap, self.C_lh = p.G_cap, p.P_cap, p.C_lh
+        self.rc = p.rho * p.cp
+        self.V_head, self.V_core, self.wet_min = p.V_head, p.V_core, p.wet_min
+        self.G_nat, self.G_fan = p.G_rad_nat, p.G_rad0 - p.G_rad_nat
+        self.Qin, self.Gj, self.Gme, self.T_amb = p.Qin, p.Gj, p.Gme, p.T_amb
+        self.Cm, self.Gth, self.tau_wax = p.Cm, p.Gth, p.tau_wax
+        self.rcV_b, self.rcV_th, self.rcV_r = (self.rc * p.V_b, self.rc * p.V_th,
+                                               self.rc * p.V_r)
+
+
+def _ramped(fixed: tuple, ramp: tuple, t: float) -> list[float]:
+    """``fixed`` with the ramping field at its value at time ``t`` (``ramp`` of
+    :class:`_Fields`: index, start and end values, start time, duration)."""
+    j, r0, r1, t0, span = ramp
+    v = list(fixed)
+    u = (t - t0) / span
+    u = 0.0 if 0.0 > u else u
+    v[j] = r0 + (r1 - r0) * (1.0 if 1.0 < u else u)
+    return v
+
+
 def rhs_for(p: PlantParams, ramp: tuple | None = None) -> Callable[[float, Any], list[float]]:
     """The right-hand side ``f(t, y)`` of the nine states for the parameters ``p``.
 
@@ -192,38 +239,25 @@ def rhs_for(p: PlantParams, ramp: tuple | None = None) -> Callable[[float, Any],
     >>> max(abs(d) for d in rhs_for(p)(0.0, y)) < 1e-9     # a steady state
     True
     """
-    fixed = tuple(getattr(p, f) for f in _RAMP_ORDER)
-    if ramp is not None:
-        name, r0, r1, t0, t1 = ramp
-        if name not in _RAMP_ORDER:
-            raise ValueError(f"ramp: field {name!r} cannot be ramped")
-        j, span = _RAMP_ORDER.index(name), t1 - t0
-    rho, cp, g_z1, g_z2 = p.rho, p.cp, p.rho * G * p.z_P1, p.rho * G * p.z_P2
-    V_b, V_th, V_r, V_tot = p.V_b, p.V_th, p.V_r, p.V_b + p.V_th + p.V_r
-    V_air_cold, bV, T_fill = p.V_air_cold, p.beta * p.V_sys, p.T_fill
-    p_atm, pV = p.p_atm, p.p_atm * p.V_air_cold
-    T_open, T_band, x_min = p.T_open, p.T_full - p.T_open, p.x_min
-    k_th_open, H0, R_pump, I_e, I_ro = p.k_th_open, p.H0, p.R_pump, p.I_e, p.I_ro
-    G_cap, P_cap, C_lh = p.G_cap, p.P_cap, p.C_lh
-    rc = rho * cp
-    V_head, V_core, wet_min = p.V_head, p.V_core, p.wet_min
-    G_nat, G_fan = p.G_rad_nat, p.G_rad0 - p.G_rad_nat
-    Qin, Gj, Gme, T_amb, Cm, Gth, tau_wax = p.Qin, p.Gj, p.Gme, p.T_amb, p.Cm, p.Gth, p.tau_wax
-    rcV_b, rcV_th, rcV_r = rc * V_b, rc * V_th, rc * V_r
+    c = _Fields(p, ramp)
+    fixed, rs = c.fixed, c.ramp
+    rho, g_z1, g_z2, rc = c.rho, c.g_z1, c.g_z2, c.rc
+    V_b, V_th, V_r, V_tot = c.V_b, c.V_th, c.V_r, c.V_tot
+    V_air_cold, bV, T_fill, p_atm, pV = c.V_air_cold, c.bV, c.T_fill, c.p_atm, c.pV
+    T_open, T_band, x_min = c.T_open, c.T_band, c.x_min
+    k_th_open, H0, R_pump, I_e, I_ro = c.k_th_open, c.H0, c.R_pump, c.I_e, c.I_ro
+    G_cap, P_cap, C_lh = c.G_cap, c.P_cap, c.C_lh
+    V_head, V_core, wet_min, G_nat, G_fan = c.V_head, c.V_core, c.wet_min, c.G_nat, c.G_fan
+    Qin, Gj, Gme, T_amb, Cm, Gth, tau_wax = c.Qin, c.Gj, c.Gme, c.T_amb, c.Cm, c.Gth, c.tau_wax
+    rcV_b, rcV_th, rcV_r = c.rcV_b, c.rcV_th, c.rcV_r
 
     def f(t: float, y: Any) -> list[float]:
         # Python floats: arithmetic on numpy scalars costs LSODA's calls twice; min and
         # max are written out (``b if b > a else a`` is ``max(a, b)``, NaN included)
         Q_e, Q_ro, q_top, p2, T_m, T_b, T_th, T_r, T_wax = (
             y.tolist() if isinstance(y, np.ndarray) else y)
-        if ramp is None:
-            k_hlo, k_block, k_rad, s, s_fan, a_leak, a_lrad, k_uh, xs, a_lup, c_air = fixed
-        else:
-            v = list(fixed)
-            u = (t - t0) / span
-            u = 0.0 if 0.0 > u else u
-            v[j] = r0 + (r1 - r0) * (1.0 if 1.0 < u else u)
-            k_hlo, k_block, k_rad, s, s_fan, a_leak, a_lrad, k_uh, xs, a_lup, c_air = v
+        k_hlo, k_block, k_rad, s, s_fan, a_leak, a_lrad, k_uh, xs, a_lup, c_air = (
+            fixed if rs is None else _ramped(fixed, rs, t))
         tbar = (V_b * T_b + V_th * T_th + V_r * T_r) / V_tot
         V_air = V_air_cold - q_top - bV * (tbar - T_fill)
         V_air = 1e-5 if 1e-5 > V_air else V_air
@@ -288,38 +322,25 @@ def jac_for(p: PlantParams, ramp: tuple | None = None
     """
     if p.a_leak_up > 0.0 or (ramp is not None and ramp[0] == "a_leak_up"):
         return None
-    fixed = tuple(getattr(p, f) for f in _RAMP_ORDER)
-    if ramp is not None:
-        name, r0, r1, t0, t1 = ramp
-        if name not in _RAMP_ORDER:
-            raise ValueError(f"ramp: field {name!r} cannot be ramped")
-        j, span = _RAMP_ORDER.index(name), t1 - t0
-    rho, cp, g_z2 = p.rho, p.cp, p.rho * G * p.z_P2
-    V_b, V_th, V_r, V_tot = p.V_b, p.V_th, p.V_r, p.V_b + p.V_th + p.V_r
-    V_air_cold, bV, T_fill = p.V_air_cold, p.beta * p.V_sys, p.T_fill
-    p_atm, pV = p.p_atm, p.p_atm * p.V_air_cold
-    T_open, T_band, x_min = p.T_open, p.T_full - p.T_open, p.x_min
-    k_th_open, R_pump, I_e, I_ro = p.k_th_open, p.R_pump, p.I_e, p.I_ro
-    G_cap, P_cap, C_lh = p.G_cap, p.P_cap, p.C_lh
-    rc = rho * cp
-    V_head, V_core, wet_min = p.V_head, p.V_core, p.wet_min
-    G_nat, G_fan = p.G_rad_nat, p.G_rad0 - p.G_rad_nat
-    Gj, Gme, T_amb, Cm, Gth, tau_wax = p.Gj, p.Gme, p.T_amb, p.Cm, p.Gth, p.tau_wax
-    rcV_b, rcV_th, rcV_r = rc * V_b, rc * V_th, rc * V_r
+    c = _Fields(p, ramp)
+    fixed, rs = c.fixed, c.ramp
+    rho, g_z2, rc = c.rho, c.g_z2, c.rc
+    V_b, V_th, V_r, V_tot = c.V_b, c.V_th, c.V_r, c.V_tot
+    V_air_cold, bV, T_fill, p_atm, pV = c.V_air_cold, c.bV, c.T_fill, c.p_atm, c.pV
+    T_open, T_band, x_min = c.T_open, c.T_band, c.x_min
+    k_th_open, R_pump, I_e, I_ro = c.k_th_open, c.R_pump, c.I_e, c.I_ro
+    G_cap, P_cap, C_lh = c.G_cap, c.P_cap, c.C_lh
+    V_head, V_core, wet_min, G_nat, G_fan = c.V_head, c.V_core, c.wet_min, c.G_nat, c.G_fan
+    Gj, Gme, T_amb, Cm, Gth, tau_wax = c.Gj, c.Gme, c.T_amb, c.Cm, c.Gth, c.tau_wax
+    rcV_b, rcV_th, rcV_r = c.rcV_b, c.rcV_th, c.rcV_r
     # d V_air / d (T_b, T_th, T_r)
     dV_T = (-bV * V_b / V_tot, -bV * V_th / V_tot, -bV * V_r / V_tot)
 
     def jac(t: float, y: Any) -> list[list[float]]:
         Q_e, Q_ro, q_top, p2, T_m, T_b, T_th, T_r, T_wax = (
             y.tolist() if isinstance(y, np.ndarray) else y)
-        if ramp is None:
-            k_hlo, k_block, k_rad, s, s_fan, a_leak, a_lrad, k_uh, xs, _a_lup, c_air = fixed
-        else:
-            v = list(fixed)
-            u = (t - t0) / span
-            u = 0.0 if 0.0 > u else u
-            v[j] = r0 + (r1 - r0) * (1.0 if 1.0 < u else u)
-            k_hlo, k_block, k_rad, s, s_fan, a_leak, a_lrad, k_uh, xs, _a_lup, c_air = v
+        k_hlo, k_block, k_rad, s, s_fan, a_leak, a_lrad, k_uh, xs, _a_lup, c_air = (
+            fixed if rs is None else _ramped(fixed, rs, t))
         tbar = (V_b * T_b + V_th * T_th + V_r * T_r) / V_tot
         V_air = V_air_cold - q_top - bV * (tbar - T_fill)
         floor = 1e-5 > V_air
