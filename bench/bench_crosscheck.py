@@ -18,15 +18,23 @@ nominal operating point against docs/cooling_model.md section 6
 (:func:`bench.independent_plant.validate_steady_state`) and the signs of its first
 noise-free deviations against section 8.
 
-Full run (34 recordings): the eight fault scenarios x seeds 0-2 at 50 Hz, the slow
+Full run (40 recordings): the eight fault scenarios x seeds 0-2 at 50 Hz, the slow
 (20 s) radiator clog x2, the large leak and the pump slip at 10 Hz, nominal x3 at
-50 Hz (60 s) and x3 at 10 Hz (120 s).  ``--quick``: five of them.
+50 Hz (60 s) and x3 at 10 Hz (120 s); and the two faults outside the paper's fault
+set (:data:`ALL_FAULTS`: the upper-hose leak ``Rleak_up-`` and the air-charge loss
+``Crad+``) x seeds 0-2 at 50 Hz, diagnosed the same two ways but with
+``model="cooling_all"`` (the cooling model with ``faults='all'``, the only one that
+has them).  ``--quick``: five of the first set.
 
 Rows: the true fault kept (among the runs with an alarm; target >= 0.95), ranked
 first (>= 0.85), interval coverage (>= 0.80), false alarms on the nominal runs (0),
 the large leak's Rleak- ranked first (all), the same for the paper's assumptions,
-and the plant checks.  The per-recording table is written as markdown into
-``out_dir``, in a file named after the benchmark (``NAME`` with the suffix ``.md``).
+and the plant checks; these are over the recordings diagnosed with the default
+model, so that the ``cooling_all`` recordings leave them as they were.  The
+``cooling_all`` recordings have their own rows: alarmed, true fault kept, ranked
+first and accepted, covered, and each scenario's size estimates per seed.  The
+per-recording table is written as markdown into ``out_dir``, in a file named after the
+benchmark (``NAME`` with the suffix ``.md``).
 """
 
 from __future__ import annotations
@@ -55,10 +63,21 @@ DOCUMENTED_FIRST_SIGNS: dict[str, dict[str, str]] = {
     "pump_slip": {"P2": "+", "P1": "-", "T2": "+", "T1": "-"},
     "upper_hose_blocked": {"P1": "+", "P2": "+", "T2": "+", "T1": "+"},
     "fan_failure": {"P1": "+", "P2": "+", "T2": "+", "T1": "+"},
+    "upper_hose_leak": {"P1": "-", "P2": "-", "T2": "-", "T1": "-"},
+    "air_charge_loss": {"P1": "-", "P2": "-"},            # T1, T2: never leave the band
 }
 
 FAULTS = ["large_leak", "small_leak", "radiator_clog", "pump_slip", "fan_failure",
           "thermostat_stuck_closed", "thermostat_stuck_open", "upper_hose_blocked"]
+
+#: scenarios whose fault is outside the paper's fault set (docs/cooling_model.md section 8):
+#: diagnosed with the model that has it, ``cooling_all``
+ALL_FAULTS = ["upper_hose_leak", "air_charge_loss"]
+
+
+def model_for(scenario: str) -> str:
+    """The diagnosis model a scenario is diagnosed with: ``'cooling_all'`` or ``'cooling'``."""
+    return "cooling_all" if scenario in ALL_FAULTS else "cooling"
 
 
 def recording_set(quick: bool) -> list[tuple[str, int, float, float | None]]:
@@ -72,6 +91,7 @@ def recording_set(quick: bool) -> list[tuple[str, int, float, float | None]]:
              ("large_leak", 0, 0.1, None), ("pump_slip", 0, 0.1, None)]
     jobs += [("nominal", seed, 0.02, None) for seed in (0, 1, 2)]
     jobs += [("nominal", seed, 0.1, 120.0) for seed in (0, 1, 2)]
+    jobs += [(sc, seed, 0.02, None) for sc in ALL_FAULTS for seed in (0, 1, 2)]
     return jobs
 
 
@@ -99,12 +119,15 @@ def evaluate(scenario: str, seed: int, sample_time: float, duration: float | Non
     fault = meta["fault"]
     truth = fault["name"] if fault else None
     onset = fault["time"] if fault else None
-    rec: dict = {"scenario": scenario, "seed": seed, "rate_Hz": rate,
+    model = model_for(scenario)
+    rec: dict = {"scenario": scenario, "seed": seed, "rate_Hz": rate, "model": model,
                  "duration_s": float(frame["time"].iloc[-1]), "truth": truth,
                  "size_true": fault["size"] if fault else None,
                  "size_unit": fault["size_unit"] if fault else None,
                  "simulate_s": t_sim, "first_deviations": meta["first_deviations"]}
     for tag, kw in (("robust", {}), ("paper", {"assumptions": "paper", "identify": False})):
+        if model != "cooling":
+            kw = {**kw, "model": model}
         out, warns, err, secs = _diagnose(path, **kw)
         rec[f"{tag}_seconds"] = secs
         rec[f"{tag}_warnings"] = warns
@@ -134,11 +157,14 @@ def evaluate(scenario: str, seed: int, sample_time: float, duration: float | Non
     return rec
 
 
-def _sign_agreement(runs: list[dict]) -> tuple[int, int, list[str]]:
+def _sign_agreement(runs: list[dict], scenarios: set[str] | None = None
+                    ) -> tuple[int, int, list[str]]:
     agree = total = 0
     off = []
     for r in runs:
         doc = DOCUMENTED_FIRST_SIGNS.get(r["scenario"])
+        if scenarios is not None and r["scenario"] not in scenarios:
+            continue
         if doc is None or not r["first_deviations"]:
             continue
         for sensor, sign in doc.items():
@@ -184,10 +210,47 @@ def table(runs: list[dict]) -> list[str]:
             size = f"{_num(r['size_estimate'])} [{_num(lo)}, {_num(hi)}] vs {r['size_true']:g}"
         cov = "-" if r["covered"] is None else ("yes" if r["covered"] else "**no**")
         err = " (error: " + r["robust_error"] + ")" if r["robust_error"] else ""
-        lines.append(f"| {r['scenario']} | {r['seed']} | {r['rate_Hz']} | {delay}{err} | "
+        name = r["scenario"] + ("" if r["model"] == "cooling" else f" (`{r['model']}`)")
+        lines.append(f"| {name} | {r['seed']} | {r['rate_Hz']} | {delay}{err} | "
                      f"{kept(r, 'robust')} | {top} | {rank} | {size} | {cov} | {pdelay}, "
                      f"{kept(r, 'paper')} |")
     return lines
+
+
+def _extra_rows(b: str, extra: list[dict], agree: int, total: int) -> list[dict]:
+    """The rows of the recordings diagnosed with ``cooling_all`` (none on a quick run)."""
+    if not extra:
+        return []
+    det = [r for r in extra if r["robust_alarm"]]
+    kept = [r for r in det if r["robust_kept"]]
+    covered = [r["covered"] for r in kept if r["covered"] is not None]
+    kept_frac = _frac([bool(r["robust_kept"]) for r in det])
+    top1 = _frac([r["top"] == r["truth"] for r in kept])
+    pre = "cooling_all scenarios (" + ", ".join(sorted({r["scenario"] for r in extra})) + ")"
+    rows = [
+        row(b, f"{pre}: fault runs with an alarm ({len(det)} of {len(extra)})",
+            _frac([r["robust_alarm"] for r in extra])),
+        row(b, f"{pre}: true fault among final candidates ({len(kept)} of {len(det)} with an "
+               "alarm)", kept_frac, ">= 0.95", None if not det else kept_frac >= 0.95),
+        row(b, f"{pre}: true fault ranked first ({sum(r['top'] == r['truth'] for r in kept)} "
+               f"of {len(kept)} kept)", top1, ">= 0.85", None if not kept else top1 >= 0.85),
+        row(b, f"{pre}: true fault accepted ({sum(bool(r['accepted']) for r in kept)} of "
+               f"{len(kept)} kept)", _frac([bool(r["accepted"]) for r in kept])),
+        row(b, f"{pre}: 95 % interval covers the injected size ({sum(covered)} of "
+               f"{len(covered)})", _frac(covered)),
+        row(b, f"{pre}: first-deviation signs as in docs section 8, on the +-10 % plants "
+               f"({agree} of {total})", agree / total if total else None),
+    ]
+    for sc in sorted({r["scenario"] for r in extra}):
+        rs = [r for r in extra if r["scenario"] == sc]
+        sizes = ", ".join(
+            f"s{r['seed']} " + ("-" if r["size_estimate"] is None else
+                                f"{r['size_estimate']:.3g} [{_num(r['size_interval'][0])}, "
+                                f"{_num(r['size_interval'][1])}]") for r in rs)
+        rows.append(row(b, f"{sc} (cooling_all): size estimate of {rs[0]['truth']} per seed "
+                           f"[95 % interval], {rs[0]['size_unit']}, injected "
+                           f"{rs[0]['size_true']:g}", sizes))
+    return rows
 
 
 def run(quick: bool, out_dir: Path) -> dict:
@@ -197,14 +260,19 @@ def run(quick: bool, out_dir: Path) -> dict:
     with tempfile.TemporaryDirectory(prefix="crosscheck_") as tmp:
         for scenario, seed, dt, duration in recording_set(quick):
             runs.append(evaluate(scenario, seed, dt, duration, Path(tmp)))
-    fault_runs = [r for r in runs if r["truth"] is not None]
-    nominal_runs = [r for r in runs if r["truth"] is None]
+    # the default model's recordings; the cooling_all ones have their own rows below
+    base = [r for r in runs if r["model"] == "cooling"]
+    extra = [r for r in runs if r["model"] != "cooling"]
+    fault_runs = [r for r in base if r["truth"] is not None]
+    nominal_runs = [r for r in base if r["truth"] is None]
     detected = [r for r in fault_runs if r["robust_alarm"]]
     kept = [r for r in detected if r["robust_kept"]]
     covered = [r["covered"] for r in kept if r["covered"] is not None]
     large = [r for r in fault_runs if r["scenario"] == "large_leak"]
     p_detected = [r for r in fault_runs if r["paper_alarm"]]
-    agree, total, off = _sign_agreement(runs)
+    agree, total, off = _sign_agreement(runs, {r["scenario"] for r in base})
+    x_agree, x_total, x_off = _sign_agreement(runs, {r["scenario"] for r in extra})
+    off += x_off
     delays = [r["robust_delay_s"] for r in detected]
     errors = [f"{r['scenario']} s{r['seed']} {r['rate_Hz']} Hz: {r[t + '_error']}"
               for r in runs for t in ("robust", "paper") if r[t + "_error"]]
@@ -252,13 +320,16 @@ def run(quick: bool, out_dir: Path) -> dict:
                f"an alarm; {len(p_detected)} of {len(fault_runs)} fault runs alarmed)", p_kept),
         row(b, f"paper assumptions: false alarms on nominal runs ({len(nominal_runs)} runs)",
             p_false, "0", p_false == 0),
+        *_extra_rows(b, extra, x_agree, x_total),
         row(b, "diagnosis errors", len(errors), "0", not errors),
     ]
     md = [f"# Cross-check on the independent simulator ({'quick' if quick else 'full'} run, "
           f"{len(runs)} recordings)", "",
           "Recordings of bench/independent_plant.py (faults at 15 s, plants +-10 %), diagnosed "
           "from their CSV files with the default (robust) assumptions and identification, and "
-          "with `assumptions=\"paper\"`, `identify=False`.", "", *table(runs), "",
+          "with `assumptions=\"paper\"`, `identify=False`; the scenarios marked `cooling_all` "
+          "(faults outside the paper's set) both times with `model=\"cooling_all\"`.", "",
+          *table(runs), "",
           "| metric | value | target | met |", "|---|---|---|---|"]
     for r in rows:
         v = r["value"]

@@ -21,10 +21,13 @@ Where the equations come from (docs/cooling_model.md)
 * section 1: the loop, the sensor positions (T1 = housing, T2 = block coolant, P1
   between thermostat and upper hose, P2 at the lower-hose node with the leak tee);
 * section 2.1: piezometric gauge pressures and the sensor heights ``z_P1``, ``z_P2``;
-* section 2.2: mean coolant temperature, air pocket (Boyle), pump curve, thermostat
-  resistance ``k_th_open / x**2``;
+* section 2.2: mean coolant temperature, air pocket (Boyle, with the compliance
+  factor ``c_air`` of the air-charge loss), pump curve, thermostat resistance
+  ``k_th_open / x**2``;
 * section 2.3: the four hydraulic state equations;
-* section 2.4: pressure-cap relief and the lower-hose leak (orifice law);
+* section 2.4: pressure-cap relief, the lower-hose leak and the hole in the upper hose
+  at the P1 tap (orifice law); with the upper-hose flow ``Q_uh = Q_e - f_lup`` of
+  sections 2.2-2.3 (P1, top-tank balance) and 3 (radiator advection);
 * section 3: the five thermal control volumes with upwind advection, the radiator
   conductance with fan and wetted fraction;
 * section 4: thermostat lift from the wax temperature, thermal expansion;
@@ -50,11 +53,17 @@ Deliberate differences from the package's testbed
 * Thermal expansion counts the 1.0 L outside the mixed volumes (heater core) at
   ``T_b``; the package leaves it out of the mean temperature.
 * Leak orifice: ``C_d A sqrt(2/rho) dp / sqrt(dp + 20 Pa)``, outflow only (linear
-  below about 20 Pa); the package regularises at 200 Pa.  Cap relief conductance
+  below about 20 Pa); the package regularises at 200 Pa.  The same law for the hole in
+  the upper hose; its algebraic loop (P1 depends on the hole's outflow, which depends
+  on P1) is solved by bracketed ``scipy.optimize.brentq`` on the P1 residual, with a
+  bracket that follows from the monotonicity of the residual (:func:`_solve_p1`); the
+  package uses Newton steps.  Cap relief conductance
   ``G_cap = 1e-7 m^3/(s Pa)`` (never reached at idle either way).
 * Scenarios: the fault starts at 15 s (nominal window ``[0, 13]`` s); the large-leak
   valve stays open 3 s, the small-leak one 20 s; the radiator clog is ramped over
   1 s (``radiator_clog``) or 20 s (``radiator_clog_slow``); nominal runs are 60 s.
+  ``upper_hose_leak`` (3 mm hole, step) and ``air_charge_loss`` (``c_air`` 1 -> 1.25
+  over 2 s) have the package's sizes and ramps.
 * Plants: every coefficient in :data:`PERTURBED` is multiplied by its own factor
   drawn uniformly in ``[0.9, 1.1]``, ``T_open`` and ``T_full`` shift together by
   U[-1, 1] K and ``T_amb`` by U[-2, 2] K (seed ``[20240, seed]``).
@@ -81,7 +90,7 @@ from typing import NamedTuple
 import numpy as np
 import pandas as pd
 from scipy.integrate import solve_ivp
-from scipy.optimize import fsolve
+from scipy.optimize import brentq, fsolve
 
 __all__ = [
     "PlantCoefficients",
@@ -254,10 +263,12 @@ class FaultInjection:
     name : str
         Fault name of the diagnosis model (``'Rleak-'``...), ``'none'`` for no fault.
     kind : str
-        What changes: ``'leak'`` (``value`` = valve diameter [m]), ``'k_rad'`` or
-        ``'k_uh'`` (``value`` = factor on the resistance [1]), ``'s_pump'`` or
-        ``'s_fan'`` (``value`` = new speed ratio [1]), ``'x_stuck'`` (``value`` = the
-        opening the thermostat moves to [1]), or ``'none'``.
+        What changes: ``'leak'`` (``value`` = valve diameter [m]), ``'leak_up'`` (a
+        hole in the upper hose at the P1 tap, ``value`` = its diameter [m]),
+        ``'k_rad'`` or ``'k_uh'`` (``value`` = factor on the resistance [1]),
+        ``'s_pump'`` or ``'s_fan'`` (``value`` = new speed ratio [1]), ``'x_stuck'``
+        (``value`` = the opening the thermostat moves to [1]), ``'c_air'`` (``value`` =
+        the air pocket's compliance factor it moves to [1]), or ``'none'``.
     t0 : float
         Fault start [s].
     ramp : float
@@ -308,11 +319,61 @@ class _Algebra(NamedTuple):
     k_rad: float      # radiator resistance [Pa/(m^3/s)^2]
     H: float          # pump head [Pa]
     P1s: float        # piezometric gauge pressure at P1 [Pa]
+    Q_uh: float       # upper-hose flow into the top tank [m^3/s]
     f_leak: float     # leak outflow [m^3/s]
+    f_lup: float      # outflow of the hole in the upper hose [m^3/s]
     f_cap: float      # cap relief outflow [m^3/s]
     G_rad: float      # radiator conductance [W/K]
     P1_abs: float     # P1 reading without lag [Pa absolute]
     P2_abs: float     # P2 reading without lag [Pa absolute]
+
+
+def _orifice(area: float, dp: float, rho: float) -> float:
+    """Outflow [m^3/s] of an orifice of effective area ``area`` [m^2] under gauge ``dp`` [Pa].
+
+    ``area sqrt(2/rho) dp / sqrt(dp + 20 Pa)``: the sharp-orifice law of
+    docs/cooling_model.md section 2.4, linear below about 20 Pa, zero for ``dp <= 0``
+    (outflow only) or ``area <= 0``.
+    """
+    if area <= 0 or dp <= 0:
+        return 0.0
+    return area * math.sqrt(2.0 / rho) * dp / math.sqrt(dp + 20.0)
+
+
+def _solve_p1(Ptop_s: float, Qe: float, k_uh: float, area: float, dh: float,
+              rho: float) -> tuple[float, float]:
+    """P1 and the upper-hose hole's outflow: the algebraic loop of docs section 2.2.
+
+    Solves ``F(P1) = P1 - Ptop_s - k_uh Q_uh |Q_uh| = 0`` with ``Q_uh = Qe - f(P1 + dh)``,
+    ``f`` the hole's orifice outflow and ``dh = -rho g z_P1`` the hydrostatic head that
+    turns the piezometric P1 into the gauge pressure at the tap.  ``F`` increases
+    strictly in P1 (``f`` does not decrease), so the root is unique, and it is
+    bracketed by ``hi = Ptop_s + k_uh Qe|Qe|`` (``f >= 0`` gives ``F(hi) >= 0``) and
+    ``lo = Ptop_s + k_uh (Qe - f(hi + dh)) |Qe - f(hi + dh)|`` (below ``hi``, ``f`` is at
+    most ``f(hi + dh)``, so ``F(lo) <= 0``); ``brentq`` finds it to 1e-9 Pa.
+
+    Returns
+    -------
+    P1s : float
+        Piezometric gauge pressure at P1 [Pa].
+    f_lup : float
+        The hole's outflow [m^3/s].
+    """
+    hi = Ptop_s + k_uh * Qe * abs(Qe)
+    if area <= 0:
+        return hi, 0.0
+    q_lo = Qe - _orifice(area, hi + dh, rho)
+    lo = Ptop_s + k_uh * q_lo * abs(q_lo)
+
+    def residual(P1: float) -> float:
+        q = Qe - _orifice(area, P1 + dh, rho)
+        return P1 - Ptop_s - k_uh * q * abs(q)
+
+    if hi - lo <= 1e-9:
+        P1s = hi
+    else:
+        P1s = brentq(residual, lo, hi, xtol=1e-9, rtol=1e-14, maxiter=200)
+    return P1s, _orifice(area, P1s + dh, rho)
 
 
 class _Model:
@@ -340,15 +401,20 @@ class _Model:
         s = p.s_pump + (f.value - p.s_pump) * r if f.kind == "s_pump" else p.s_pump
         s_fan = p.s_fan + (f.value - p.s_fan) * r if f.kind == "s_fan" else p.s_fan
         A_leak = math.pi * f.value ** 2 / 4 * r if f.kind == "leak" else 0.0
+        A_up = math.pi * f.value ** 2 / 4 * r if f.kind == "leak_up" else 0.0
+        c_air = 1.0 + (f.value - 1.0) * r if f.kind == "c_air" else 1.0
         p2s = y[_VLH] * 1e-3 / p.C_lh
         T_mean = (((p.V_b + p.V_rest) * y[_TB] + p.V_th * y[_TTH] + p.V_r * y[_TR])
                   / (p.V_b + p.V_th + p.V_r + p.V_rest))
         V_air = max(p.V_air_cold - y[_QTOP] * 1e-3 - p.beta * p.V_sys * (T_mean - p.T_fill),
                     1e-6)
-        Ptop_s = P_ATM * p.V_air_cold / V_air - P_ATM
+        # Boyle's law with the compliance factor c_air (docs section 2.2): at the same
+        # air volume (stored coolant unchanged), 1/c_air of the absolute pressure
+        Ptop_s = P_ATM * p.V_air_cold / (c_air * V_air) - P_ATM
         x = self.opening(t, y[_TW])
         H = s * s * p.H0 - s * p.R_pump * Qe_s
-        P1s = Ptop_s + k_uh * Qe_s * abs(Qe_s)
+        # P1 and the hole at the P1 tap (docs sections 2.2, 2.4): a scalar algebraic loop
+        P1s, f_lup = _solve_p1(Ptop_s, Qe_s, k_uh, p.Cd * A_up, -p.rho * G * p.z_P1, p.rho)
         dp_leak = p2s - p.rho * G * p.z_P2          # gauge pressure at the leak tee
         f_leak = (p.Cd * A_leak * math.sqrt(2.0 / p.rho) * dp_leak / math.sqrt(dp_leak + 20.0)
                   if A_leak > 0 and dp_leak > 0 else 0.0)
@@ -357,7 +423,8 @@ class _Model:
         G_rad = (p.G_rad_nat + (p.G_rad0 - p.G_rad_nat) * s_fan) * wet
         return _Algebra(p2s=p2s, Ptop_s=Ptop_s, V_air=V_air, x=x,
                         k_th=p.k_th_open / x ** 2, k_rad=k_rad, H=H, P1s=P1s,
-                        f_leak=f_leak, f_cap=f_cap, G_rad=G_rad,
+                        Q_uh=Qe_s - f_lup, f_leak=f_leak, f_lup=f_lup, f_cap=f_cap,
+                        G_rad=G_rad,
                         P1_abs=P1s - p.rho * G * p.z_P1 + P_ATM,
                         P2_abs=p2s - p.rho * G * p.z_P2 + P_ATM)
 
@@ -370,7 +437,7 @@ class _Model:
         # docs/cooling_model.md section 2.3
         dQe = (a.p2s + a.H - (p.k_hlo + p.k_block + a.k_th) * Qe_s * abs(Qe_s) - a.P1s) / p.I_e
         dQro = (a.Ptop_s - a.p2s - a.k_rad * Qro_s * abs(Qro_s)) / p.I_ro
-        dqtop = Qe_s - Qro_s - a.f_cap
+        dqtop = a.Q_uh - Qro_s - a.f_cap            # the top tank gets the upper hose's flow
         dvlh = Qro_s - Qe_s - a.f_leak
         # docs/cooling_model.md section 3
         rc = p.rho * p.cp
@@ -378,7 +445,8 @@ class _Model:
         dTm = (p.Qin - p.Gj * (Tm - Tb) - p.Gme * (Tm - p.T_amb)) / p.Cm
         dTb = (p.Gj * (Tm - Tb) + rc * Qp * (Tr - Tb)) / (rc * p.V_b)
         dTth = (rc * Qp * (Tb - Tth) - p.Gth * (Tth - p.T_amb)) / (rc * p.V_th)
-        dTr = (rc * Qp * (Tth - Tr) - a.G_rad * (Tr - p.T_amb)) / (rc * p.V_r)
+        # the radiator gets the upper hose's flow; a hole's outflow leaves at T_th
+        dTr = (rc * max(a.Q_uh, 0.0) * (Tth - Tr) - a.G_rad * (Tr - p.T_amb)) / (rc * p.V_r)
         dTw = (Tb - y[_TW]) / p.tau_wax
         # docs/cooling_model.md section 7, item 1 (continuous lags)
         dT1m = (Tth - y[_T1M]) / p.tau_tc
@@ -575,6 +643,13 @@ SCENARIOS: dict[str, Scenario] = {
                                       "thermostat driven fully open over 1 s and stuck"),
     "upper_hose_blocked": Scenario("Rhose_up+", "k_uh", 20.0, 1.0, None, 60.0, 20.0,
                                    "factor on k_uh", "upper-hose resistance x20 over 1 s"),
+    "upper_hose_leak": Scenario("Rleak_up-", "leak_up", 3e-3, 0.0, None, 60.0, 3.0,
+                                "leak diameter [mm]",
+                                "3 mm hole in the upper hose at the P1 tap, opened at once"),
+    "air_charge_loss": Scenario("Crad+", "c_air", 1.25, 2.0, None, 60.0, 1.25,
+                                "factor on c_air",
+                                "air-pocket compliance x1.25 over 2 s (air out through the "
+                                "cap seal), stored coolant unchanged"),
     "nominal": Scenario("none", "none", 0.0, 0.0, None, 60.0, None, "", "no fault"),
 }
 

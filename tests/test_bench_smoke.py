@@ -158,7 +158,7 @@ def test_crosscheck_module_follows_protocol():
     from bench import bench_crosscheck
 
     jobs = bench_crosscheck.recording_set(quick=False)
-    assert len(jobs) == 34
+    assert len(jobs) == 40
     assert len(bench_crosscheck.recording_set(quick=True)) < 10
 
 
@@ -191,6 +191,41 @@ def test_independent_plant_nominal_steady_state_is_sensible():
     assert abs(n["heat_balance_W"]) < 1.0
     assert n["Q_jacket_W"] == pytest.approx(n["Q_rad_W"] + n["Q_housing_W"], rel=1e-6)
     assert n["max_abs_rhs"] < 1e-6
+
+
+def test_independent_upper_leak_loop_is_solved():
+    """The P1 / upper-hose hole loop of docs/cooling_model.md section 2.2 (brentq)."""
+    from bench import independent_plant as ip
+
+    p = ip.PlantCoefficients()
+    dh = -p.rho * ip.G * p.z_P1
+    area = p.Cd * math.pi * 3e-3 ** 2 / 4
+    for Qe in (0.53e-3, 0.0, -0.2e-3):
+        P1, f = ip._solve_p1(75e3, Qe, p.k_uh, area, dh, p.rho)
+        q = Qe - f
+        assert abs(P1 - 75e3 - p.k_uh * q * abs(q)) < 1e-6
+        assert f == pytest.approx(ip._orifice(area, P1 + dh, p.rho))
+    # a hole bigger than the pump's delivery reverses the upper hose's flow
+    P1, f = ip._solve_p1(75e3, 0.53e-3, p.k_uh, 20 * area, dh, p.rho)
+    assert 0.53e-3 - f < 0 and P1 < 75e3
+    assert ip._solve_p1(75e3, 0.53e-3, p.k_uh, 0.0, dh, p.rho) == (
+        75e3 + p.k_uh * 0.53e-3 ** 2, 0.0)
+
+
+@pytest.mark.parametrize("scenario", ["upper_hose_leak", "air_charge_loss"])
+def test_independent_extended_faults_first_deviations(scenario):
+    """docs/cooling_model.md section 8: both drop P1 and P2 at once; the upper-hose leak
+    cools T1 and T2 after about 6 s, the air-charge loss leaves them."""
+    from bench import independent_plant as ip
+
+    frame, meta = ip.simulate(scenario, seed=0, duration=25.0, noise_scale=0.0, spread=0.0)
+    fd = meta["first_deviations"]
+    assert fd["P1"][0] == fd["P2"][0] == "-" and fd["P1"][1] <= 0.04
+    want_t = "-" if scenario == "upper_hose_leak" else "0"
+    assert fd["T1"][0] == fd["T2"][0] == want_t
+    drop = frame["P1"].iloc[-1] - frame["P1"].iloc[int(14.9 / 0.02)]
+    # 3 mm hole: about 50 kPa in 10 s; a fifth of the air: -0.2 P_top less the hose's 1 kPa
+    assert (-60 < drop < -40) if scenario == "upper_hose_leak" else (-36 < drop < -34)
 
 
 def _independent_recording(tmp_path, scenario, duration):
