@@ -648,8 +648,8 @@ SCENARIOS: dict[str, Scenario] = {
                                 "3 mm hole in the upper hose at the P1 tap, opened at once"),
     "air_charge_loss": Scenario("Crad+", "c_air", 1.25, 2.0, None, 60.0, 1.25,
                                 "factor on c_air",
-                                "air-pocket compliance x1.25 over 2 s (air out through the "
-                                "cap seal), stored coolant unchanged"),
+                                "air-pocket compliance x1.25 over 2 s (air let out at the "
+                                "cap), stored coolant unchanged"),
     "nominal": Scenario("none", "none", 0.0, 0.0, None, 60.0, None, "", "no fault"),
 }
 

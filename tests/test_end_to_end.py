@@ -95,8 +95,8 @@ def test_small_leak_20_seeds(models):
 # a strict xfail goes here when the reason is understood.
 _XFAIL: dict[tuple[str, str], str] = {
     ("upper_hose_leak", "paper"): (
-        "T2 first falls as predicted (00-), then rises from about 25 s after the fault "
-        "when the drained top tank uncovers the radiator core (the wet mode switch, not "
+        "T2 first falls as predicted (00-), then rises from about 14 s after the fault, "
+        "once the drained top tank uncovers the radiator core (the wet mode switch, not "
         "in the nominal TCG, docs/cooling_model.md section 11); the paper's engine keeps "
         "refining that long on the draining pressures and trusts every sign, so step 35 "
         "refutes Rleak_up- on T2 '+'. The robust assumptions keep it"),

@@ -136,3 +136,37 @@ def test_every_fault_parameter_has_a_scenario_that_changes_it_in_the_plant():
     by_param = {tl.Fault.parse(s.fault).param for s in tl.testbed.SCENARIOS.values() if s.fault}
     assert by_param == set(FAULT_PARAMETERS)
     assert all(fp.field is not None for fp in FAULT_PARAMETERS.values())
+
+
+def test_the_upper_leak_root_is_found_at_extreme_states():
+    # Newton, and Brent's method where Newton does not settle (a 30 mm hole behind a
+    # twenty-fold upper-hose resistance, near the atmosphere)
+    Q_e = steady_state(P).state[0]
+    g_z1 = P.rho * G * P.z_P1
+    for k_uh in (P.k_uh, 20 * P.k_uh, 100 * P.k_uh):
+        for P_top in np.linspace(-20e3, 100e3, 25):
+            for q_e in (0.0, 0.1 * Q_e, Q_e, 2 * Q_e):
+                f, P1 = _upper_leak(leak_area(30.0), P_top, q_e, k_uh, P.rho, g_z1)
+                q = q_e - f
+                assert abs(P1 - P_top - k_uh * q * abs(q)) < 1e-5
+
+
+def test_a_hole_wider_than_the_pumps_flow_keeps_the_housing_between_its_sources():
+    # 30 mm takes more than the pump delivers: the upper hose flows back from the radiator
+    df = simulate_plant(P, (FaultEvent("a_leak_up", leak_area(30.0), 1.0),), 4.0, 0.02)
+    assert df["P1"].min() > 90.0 and np.isfinite(df.to_numpy()).all()
+    lo = np.minimum(df["T_b"], df["T_r"]) - 1e-6
+    hi = np.maximum(df["T_b"], df["T_r"]) + 1e-6
+    assert ((df["T_th"] >= lo - 0.2) & (df["T_th"] <= hi + 0.2)).all()
+
+
+@pytest.mark.parametrize("scenario, kwargs, match", [
+    ("air_charge_loss", {"fault_size": 2.0}, "venting stops at the atmosphere"),
+    ("air_charge_loss", {"fault_size": 0.9}, "needs a factor > 1"),
+    ("air_charge_loss", {"c_air": 0.0}, "c_air: expected > 0"),
+    ("upper_hose_leak", {"fault_size": 50.0}, "hoses' bore"),
+    ("upper_hose_leak", {"fault_size": -1.0}, "expected >= 0"),
+])
+def test_sizes_the_plant_cannot_take_are_refused(scenario, kwargs, match):
+    with pytest.raises(ValueError, match=match):
+        tl.testbed.simulate(scenario, duration=12.0, **kwargs)

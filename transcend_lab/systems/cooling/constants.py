@@ -189,7 +189,7 @@ FAULT_PARAMETERS: dict[str, FaultParameter] = {
     "Grad": FaultParameter("s_fan", "level", "radiator heat transfer (- = fan stopped)"),
     "Ipump": FaultParameter("I_e", "factor", "engine-branch (pump) inertia"),
     "Crad": FaultParameter("c_air", "factor",
-                           "air-pocket compliance (+ = air charge lost through the cap seal)"),
+                           "air-pocket compliance (+ = air let out at the radiator cap)"),
 }
 
 #: Fault parameters of the components the paper lists as able to fail (hoses,

@@ -35,8 +35,8 @@ tap and P1 form a scalar algebraic loop (the leak's outflow lowers the upper
 hose's flow and with it P1), solved by Newton's method at every call
 (:func:`_upper_leak`).  ``c_air`` is the air pocket's compliance relative to the
 cold fill's air charge: at a given air volume the isothermal pocket's compliance
-``V_air / P_top`` is proportional to it, so ``c_air > 1`` (air lost through the
-cap's seal) lowers the top-tank pressure at an unchanged stored volume, as a
+``V_air / P_top`` is proportional to it, so ``c_air > 1`` (air let out at the
+cap) lowers the top-tank pressure at an unchanged stored volume, as a
 capacitance fault must (docs/cooling_model.md section 8).
 
 Faults (docs/cooling_model.md section 8) are applied piecewise: the run is integrated
@@ -63,7 +63,7 @@ from typing import Any
 import numpy as np
 import pandas as pd
 from scipy.integrate import solve_ivp
-from scipy.optimize import fsolve
+from scipy.optimize import brentq, fsolve
 
 from ..constants import FAULT_PARAMETERS, SAMPLE_TIME, G, PlantParams, leak_area
 
@@ -142,20 +142,31 @@ def _upper_leak(a: float, P_top: float, Q_e: float, k_uh: float, rho: float,
     least 1, so the root is unique; for holes small against the loop's flow ``F'`` is
     within 1e-3 of 1 and one or two steps suffice, a 30 mm hole that reverses the
     upper hose's flow takes a few more.  Stops when a step moves P1* by less than
-    1e-6 Pa.
+    1e-6 Pa.  Where Newton does not settle in 50 steps (extreme states: a 30 mm hole
+    behind a 20-fold upper-hose resistance), Brent's method finishes on the bracket
+    ``[P_top* + k_uh q0|q0| - 1, P1*_shut]``, ``q0 = Q_e - f(P1*_shut)``: F is at least 0
+    at the shut hole's P1* (the hole only lowers ``Q_uh``) and below 0 at the other end
+    (the outflow grows with P1*).
     """
-    P1 = P_top + k_uh * Q_e * abs(Q_e)
-    f = 0.0
+    shut = P_top + k_uh * Q_e * abs(Q_e)
+
+    def F(P1: float) -> float:
+        q = Q_e - _orifice(a, P1 - g_z1, rho)
+        return P1 - P_top - k_uh * q * abs(q)
+
+    P1 = shut
     for _ in range(50):
-        f = _orifice(a, P1 - g_z1, rho)
-        q = Q_e - f
-        F = P1 - P_top - k_uh * q * abs(q)
-        step = F / (1.0 + 2.0 * k_uh * abs(q) * _orifice_slope(a, P1 - g_z1, rho))
+        q = Q_e - _orifice(a, P1 - g_z1, rho)
+        step = (P1 - P_top - k_uh * q * abs(q)) / (
+            1.0 + 2.0 * k_uh * abs(q) * _orifice_slope(a, P1 - g_z1, rho))
         P1 -= step
         if abs(step) < 1e-6:
             break
-    f = _orifice(a, P1 - g_z1, rho)
-    return f, P1
+    else:
+        q0 = Q_e - _orifice(a, shut - g_z1, rho)
+        lo = P_top + k_uh * q0 * abs(q0) - 1.0
+        P1 = shut if F(shut) <= 0.0 else brentq(F, lo, shut, xtol=1e-7, rtol=1e-15)
+    return _orifice(a, P1 - g_z1, rho), P1
 
 
 #: The fields a fault may ramp, in the order :func:`rhs_for` unpacks them.
@@ -291,6 +302,10 @@ def rhs_for(p: PlantParams, ramp: tuple | None = None) -> Callable[[float, Any],
         dT_b = (Gj * (T_m - T_b) + rc * Qp * (T_r - T_b)) / rcV_b
         dT_th = (rc * Qp * (T_b - T_th) - Gth * (T_th - T_amb)) / rcV_th
         Qp_uh = Q_uh if Q_uh > 0.0 else 0.0  # what the upper hose carries into the radiator
+        if Q_uh < 0.0 and a_lup > 0.0:
+            # a hole that takes more than the pump delivers draws the radiator's coolant
+            # back into the housing (the loop's own reversals keep upwind advection off)
+            dT_th -= rc * Q_uh * (T_r - T_th) / rcV_th
         dT_r = (rc * Qp_uh * (T_th - T_r) - G_rad * (T_r - T_amb)) / rcV_r
         dT_wax = (T_b - T_wax) / tau_wax
         return [dQ_e, dQ_ro, dq_top, dp2, dT_m, dT_b, dT_th, dT_r, dT_wax]

@@ -92,6 +92,9 @@ __all__ = ["Scenario", "SCENARIOS", "simulate", "fault_free_window", "scenario_f
 
 #: Time at which every scenario injects its fault [s] (the plant starts in steady state).
 FAULT_TIME: float = 10.0
+#: Inner diameter of the radiator hoses [mm] ([Hoses], docs/cooling_model.md section 5):
+#: no hole in them is wider.
+HOSE_BORE_MM: float = 38.0
 
 
 @dataclass(frozen=True)
@@ -172,8 +175,9 @@ SCENARIOS: dict[str, Scenario] = {s.name: s for s in (
     _sc("upper_hose_leak", "Rleak_up-", 3.0, "leak diameter [mm]", 60.0,
         "upper hose split at the thermostat housing (the P1 tap), 3 mm hole"),
     _sc("air_charge_loss", "Crad+", 1.25, "factor on c_air", 60.0,
-        "radiator cap seal lets part of the air charge out: air-pocket compliance x 1.25 "
-        "within 2 s, stored coolant unchanged", ramp=2.0),
+        "pressure released at the radiator cap (turned to its safety stop for 2 s and "
+        "closed): a fifth of the air out, air-pocket compliance x 1.25, stored coolant "
+        "unchanged", ramp=2.0),
 )}
 
 #: Override keywords of :func:`simulate` besides the plant fields.
@@ -199,6 +203,9 @@ def _events(sc: Scenario, p: PlantParams, size: float, t_f: float, ramp: float,
     up = f.direction.value == "+"
     fld, kind, _ = FAULT_PARAMETERS[f.param]
     if kind == "leak":
+        if size > HOSE_BORE_MM:
+            raise ValueError(f"fault_size: {sc.fault} needs a hole of at most the hoses' bore, "
+                             f"{HOSE_BORE_MM:g} mm, got {size:g} mm")
         ev = [FaultEvent(fld, leak_area(size), t_f, ramp)]
         if open_for is not None and t_f + open_for < duration:
             ev.append(FaultEvent(fld, getattr(p, fld), t_f + open_for, ramp))
@@ -207,6 +214,14 @@ def _events(sc: Scenario, p: PlantParams, size: float, t_f: float, ramp: float,
         if size <= 0 or (up and size <= 1) or (not up and size >= 1):
             raise ValueError(f"fault_size: {sc.fault} needs a factor "
                              f"{'> 1' if up else 'in (0, 1)'}, got {size}")
+        if fld == "c_air":
+            # air let out at the cap ends at the atmosphere: P_top,abs / c_air >= p_atm
+            top = steady_state(p).outputs["P_top"] * 1e3
+            most = top / p.p_atm
+            if size > most:
+                raise ValueError(f"fault_size: {sc.fault} lets air out of a top tank at "
+                                 f"{top / 1e3:.1f} kPa absolute; venting stops at the "
+                                 f"atmosphere, a factor of at most {most:.3f}, got {size:g}")
         # an inertance has no valve to ramp: a step that conserves momentum
         return (FaultEvent(fld, getattr(p, fld) * size, t_f,
                            0.0 if fld.startswith("I_") else ramp),)
@@ -324,6 +339,9 @@ def _resolve(scenario: str | Scenario, overrides: dict[str, Any]) -> tuple[Scena
             v = float(o[k])
             if v < 0 and k not in ("z_P1", "z_P2", "T_amb", "T_fill", "T_open", "T_full"):
                 raise ValueError(f"{k}: expected >= 0, got {v}")
+            if v == 0 and k == "c_air":
+                raise ValueError("c_air: expected > 0 (the air pocket's compliance relative "
+                                 "to its fill), got 0")
             plant.append((k, v))
     r["plant"] = tuple(plant)
     r["sensor_overrides"] = {k: o[k] for k in ("tau_T", "tau_P", "sigma_T", "sigma_P") if k in o}
