@@ -217,27 +217,35 @@ def table(runs: list[dict]) -> list[str]:
     return lines
 
 
-def _extra_rows(b: str, extra: list[dict], agree: int, total: int) -> list[dict]:
-    """The rows of the recordings diagnosed with ``cooling_all`` (none on a quick run)."""
-    if not extra:
-        return []
-    det = [r for r in extra if r["robust_alarm"]]
+def _outcome_rows(b: str, fault_runs: list[dict], pre: str = "") -> list[dict]:
+    """Alarm, kept, first, accepted and coverage rows of ``fault_runs`` (robust)."""
+    det = [r for r in fault_runs if r["robust_alarm"]]
     kept = [r for r in det if r["robust_kept"]]
     covered = [r["covered"] for r in kept if r["covered"] is not None]
     kept_frac = _frac([bool(r["robust_kept"]) for r in det])
     top1 = _frac([r["top"] == r["truth"] for r in kept])
+    cov = _frac(covered)
+    return [
+        row(b, f"{pre}fault runs with an alarm ({len(det)} of {len(fault_runs)})",
+            _frac([r["robust_alarm"] for r in fault_runs])),
+        row(b, f"{pre}true fault among final candidates ({len(kept)} of {len(det)} with an "
+               "alarm)", kept_frac, ">= 0.95", None if not det else kept_frac >= 0.95),
+        row(b, f"{pre}true fault ranked first ({sum(r['top'] == r['truth'] for r in kept)} of "
+               f"{len(kept)} kept)", top1, ">= 0.85", None if not kept else top1 >= 0.85),
+        row(b, f"{pre}true fault accepted ({sum(bool(r['accepted']) for r in kept)} of "
+               f"{len(kept)} kept)", _frac([bool(r["accepted"]) for r in kept])),
+        row(b, f"{pre}95 % interval covers the injected size ({sum(covered)} of "
+               f"{len(covered)})", cov, ">= 0.80", None if not covered else cov >= 0.80),
+    ]
+
+
+def _extra_rows(b: str, extra: list[dict], agree: int, total: int) -> list[dict]:
+    """The rows of the recordings diagnosed with ``cooling_all`` (none on a quick run)."""
+    if not extra:
+        return []
     pre = "cooling_all scenarios (" + ", ".join(sorted({r["scenario"] for r in extra})) + ")"
     rows = [
-        row(b, f"{pre}: fault runs with an alarm ({len(det)} of {len(extra)})",
-            _frac([r["robust_alarm"] for r in extra])),
-        row(b, f"{pre}: true fault among final candidates ({len(kept)} of {len(det)} with an "
-               "alarm)", kept_frac, ">= 0.95", None if not det else kept_frac >= 0.95),
-        row(b, f"{pre}: true fault ranked first ({sum(r['top'] == r['truth'] for r in kept)} "
-               f"of {len(kept)} kept)", top1, ">= 0.85", None if not kept else top1 >= 0.85),
-        row(b, f"{pre}: true fault accepted ({sum(bool(r['accepted']) for r in kept)} of "
-               f"{len(kept)} kept)", _frac([bool(r["accepted"]) for r in kept])),
-        row(b, f"{pre}: 95 % interval covers the injected size ({sum(covered)} of "
-               f"{len(covered)})", _frac(covered)),
+        *_outcome_rows(b, extra, pre + ": "),
         row(b, f"{pre}: first-deviation signs as in docs section 8, on the +-10 % plants "
                f"({agree} of {total})", agree / total if total else None),
     ]
@@ -266,8 +274,6 @@ def run(quick: bool, out_dir: Path) -> dict:
     fault_runs = [r for r in base if r["truth"] is not None]
     nominal_runs = [r for r in base if r["truth"] is None]
     detected = [r for r in fault_runs if r["robust_alarm"]]
-    kept = [r for r in detected if r["robust_kept"]]
-    covered = [r["covered"] for r in kept if r["covered"] is not None]
     large = [r for r in fault_runs if r["scenario"] == "large_leak"]
     p_detected = [r for r in fault_runs if r["paper_alarm"]]
     agree, total, off = _sign_agreement(runs, {r["scenario"] for r in base})
@@ -280,9 +286,6 @@ def run(quick: bool, out_dir: Path) -> dict:
     checks = validation["checks"]
     n_ok = sum(c["ok"] for c in checks.values())
     sn = validation["numbers"]
-    kept_frac = _frac([bool(r["robust_kept"]) for r in detected])
-    top1 = _frac([r["top"] == r["truth"] for r in kept])
-    cov = _frac(covered)
     false_alarms = sum(r["robust_alarm"] for r in nominal_runs)
     large_top = _frac([r["top"] == "Rleak-" and not r["top_rejected"] for r in large])
     p_kept = _frac([bool(r["paper_kept"]) for r in p_detected])
@@ -299,16 +302,7 @@ def run(quick: bool, out_dir: Path) -> dict:
         # +-10 % plant a slow, nearly cancelling response may start the other way
         row(b, f"independent plant: first-deviation signs as in docs section 8, on the "
                f"+-10 % plants ({agree} of {total})", agree / total if total else None),
-        row(b, f"fault runs with an alarm ({len(detected)} of {len(fault_runs)})",
-            _frac([r["robust_alarm"] for r in fault_runs])),
-        row(b, f"true fault among final candidates ({len(kept)} of {len(detected)} with an "
-               "alarm)", kept_frac, ">= 0.95", None if not detected else kept_frac >= 0.95),
-        row(b, f"true fault ranked first ({sum(r['top'] == r['truth'] for r in kept)} of "
-               f"{len(kept)} kept)", top1, ">= 0.85", None if not kept else top1 >= 0.85),
-        row(b, f"true fault accepted ({sum(bool(r['accepted']) for r in kept)} of {len(kept)} "
-               "kept)", _frac([bool(r["accepted"]) for r in kept])),
-        row(b, f"95 % interval covers the injected size ({sum(covered)} of {len(covered)})",
-            cov, ">= 0.80", None if not covered else cov >= 0.80),
+        *_outcome_rows(b, fault_runs),
         row(b, "median alarm delay after onset [s]",
             statistics.median(delays) if delays else None),
         row(b, f"false alarms on nominal runs ({len(nominal_runs)} runs)", false_alarms, "0",
