@@ -156,3 +156,15 @@ def test_a_setting_without_an_alarm_draws_an_empty_table_not_an_error() -> None:
     lines = dict(ln.split(": ", 1) for ln in summary_lines(fig))
     assert lines["alarm"].startswith("none") and lines["true fault"] == "Ipump+: not detected"
     assert "no alarm" in fig.axes[0].get_title()
+
+
+def test_the_identification_explorer_diagnoses_a_fault_outside_the_papers_set_with_its_model():
+    from transcend_lab.lab.widgets.explorer import summary_lines
+    from transcend_lab.lab.widgets.identification import show_identification
+
+    fig, ident = show_identification("air_charge_loss", duration=20.0)
+    assert ident[0]["fault"] == "Crad+" and not ident[0]["rejected"]
+    lines = summary_lines(fig)
+    assert any(x.startswith("model: cooling_all") for x in lines), lines
+    fig, ident = show_identification("large_leak", duration=14.0)
+    assert any(x.startswith("model: cooling (the paper's") for x in summary_lines(fig))

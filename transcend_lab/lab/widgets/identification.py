@@ -7,7 +7,9 @@ ranking (:func:`transcend_lab.lab.plots.identification.plot_ranking`), the
 same figure as notebook 08's static one.  :func:`identification_explorer`
 wraps it in ``ipywidgets.interactive`` (sliders for the size factor and the
 noise, a scenario menu); each change runs the identification again, about a
-second.
+second.  A scenario whose fault lies outside the paper's fault set (the upper-hose
+leak, the air charge) is diagnosed with the model that has it, ``cooling_all``, and the
+summary's ``model`` line says so.
 
 Examples
 --------
@@ -27,7 +29,9 @@ from typing import Any
 
 from matplotlib.figure import Figure
 
+from ...core.symbols import Fault
 from ...pipeline import diagnose_recording
+from ...systems.cooling.constants import PAPER_FAULTS
 from ...systems.cooling.testbed import SCENARIOS, simulate
 from ...systems.cooling.testbed.scenarios import scaled_size
 from ..plots.identification import plot_ranking
@@ -58,7 +62,10 @@ def show_identification(scenario: str = "large_leak", size_factor: float = 1.0,
                             "fault_size": scaled_size(scenario, float(size_factor))}
     if duration is not None:
         over["duration"] = float(duration)
-    run = diagnose_recording(simulate(scenario, seed=int(seed), **over))
+    # the model that can name the scenario's fault: the paper's set, else every fault
+    wide = Fault.parse(SCENARIOS[scenario].fault).param not in PAPER_FAULTS
+    run = diagnose_recording(simulate(scenario, seed=int(seed), **over),
+                             model="cooling_all" if wide else None)
     ident = run.result.identification
     size = over["fault_size"]
     fig = plot_ranking(ident, title=f"{scenario}: true {SCENARIOS[scenario].fault}, size "
@@ -67,6 +74,8 @@ def show_identification(scenario: str = "large_leak", size_factor: float = 1.0,
                      SCENARIOS[scenario].size_unit)
     if size_factor != 1.0 and abs(size - SCENARIOS[scenario].size) < 1e-12:
         lines["true size"] += f" (× {size_factor:g} gives the same: the end of its range)"
+    lines["model"] = ("cooling_all (this fault is outside the paper's fault set)" if wide
+                      else "cooling (the paper's fault set)")
     lines["assumptions"] = "robust (tl.diagnose's default; 04 and 05 use the paper's)"
     add_summary(fig, lines)
     return fig, ident
