@@ -458,9 +458,13 @@ def cooling_model(fast: str | Iterable[str] = "auto", lag: bool = True,
     pocket) and ``Rleak_up``
     (upper-hose leak); ``Crad+`` and ``Rleak_up-`` have pressure signatures
     identical to ``Rleak-`` (abrupt drop of P1 and P2, then a recovering
-    slope), so the large leak then leaves 4 candidates.  They are separated
-    only later by the slow T2 rise (outside the transient the paper refines
-    on) or by an added ``P_top`` sensor (see :func:`transcend_lab.diagnosability`).
+    slope), so the large leak then leaves 4 candidates under the paper's
+    assumptions (7 under the robust ones).  Their signs differ only later, in the
+    slow T2 trend (outside the transient the paper refines on), or with an added
+    ``P_top`` sensor (see :func:`transcend_lab.diagnosability`); fault
+    identification separates them by magnitude (docs/identification.md section 7;
+    the testbed simulates both, scenarios ``upper_hose_leak`` and
+    ``air_charge_loss``; ``resolve_model('cooling_all')`` is this extended model).
 
     **Faults of fast elements are outside the model.**  A storage element
     declared fast (``Ipump`` by default, time constant 12.6 ms < one 20 ms

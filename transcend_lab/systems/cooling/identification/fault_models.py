@@ -165,7 +165,8 @@ def fault_model(fault: Fault | str, opening: float | None = None) -> FaultModel:
     Raises
     ------
     ValueError
-        For a parameter the plant does not simulate (``Crad``, ``Rleak_up``), an
+        For a parameter without a plant field (none of the cooling system's: the
+        testbed simulates all thirteen), an
         unknown one, or a direction the nominal plant cannot take (a leak that
         is already closed cannot close further: ``Rleak+``).
 
