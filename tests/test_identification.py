@@ -703,3 +703,23 @@ def test_a_fault_still_building_up_over_the_window_is_fitted_whole():
     assert top["size_estimate"] == pytest.approx(4.0, rel=0.1)
     assert top["ramp"] == pytest.approx(30.0, rel=0.2)
     assert max(top["rms_sigma"].values()) < 1.5
+
+
+
+def test_a_leak_opened_over_half_a_second_is_not_fitted_as_a_step():
+    """Evaluation plant draw 6, the 3 mm lower-hose leak opened over 0.5 s (noise seed 5).
+    The start compared the opening times at the scan's coarse size, where a step won; the
+    fit, started from a step, stayed there (ramps shorter than a 0.1 s block all give the
+    same block means) at chi2 991, and the top-tank hole came first. Compared again at the
+    refined size, the valve's own travel wins and the lower-hose leak is first."""
+    from transcend_lab.lab.evaluation.grid import PRE_FAULT, RunSpec
+
+    spec = RunSpec(0, "small_leak", 2.0, 1.0, 5, 6, 0.2, pre_fault=PRE_FAULT)
+    rec = tl.testbed.simulate("small_leak", seed=spec.noise_seed, noise_scale=1.0,
+                              fault_size=3.0, **spec.plant(),
+                              duration=80.0, fault_time=PRE_FAULT)
+    run = diagnose_recording(rec)
+    best = run.result.identification[0]
+    assert best["fault"] == "Rleak-" and not best["rejected"]
+    assert 0.3 < best["ramp"] < 0.8 and best["chi2"] < 950.0
+    assert best["size_interval"][0] <= 3.0 <= best["size_interval"][1]

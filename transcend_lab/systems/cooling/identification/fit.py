@@ -394,7 +394,12 @@ def _start(prob: _Problem) -> tuple[float, float, float, float]:
     5. the onset over its whole range at the new size: if it lies in another
        basin of the water-hammer oscillation and fits better, steps 3 and 4
        once more from there (the scan's coarse sizes can pick the wrong basin,
-       and the result then depended on where the window started).
+       and the result then depended on where the window started);
+    6. for a leak, the opening times of :data:`START_LEAK_RAMPS` once more at
+       the refined size and gauge, and if one is better, the size search again
+       there: compared at the scan's coarse size a step could win over the
+       valve's 0.5 s travel, and from a step the fit cannot leave the flat of
+       ramps shorter than a block (so a step is not chosen here).
 
     :func:`candidate_start` then tries ramps longer than the longest of
     step 2 if that one won (:func:`longer_ramps`).
@@ -482,6 +487,18 @@ def _start(prob: _Problem) -> tuple[float, float, float, float]:
         if not c < c_best:
             break
         near, c_best = on, c
+    if leak:   # 6. a leak's opening times once more, at the refined size and gauge
+        ramp1 = ramp
+        for rp in START_LEAK_RAMPS:   # not back to a step: its fit cannot leave it
+            if rp != ramp and rp < rmax:
+                c = cost(th0, rp, None if whole else near, phi0)
+                if c < c_best:
+                    c_best, ramp1 = c, rp
+        if ramp1 != ramp:
+            ramp = ramp1
+            near = seen[(th0, ramp, phi0)]
+            if b > a:
+                th0, c_best = size_search(phi0, th0, c_best)
     return th0, ramp, seen.get((th0, ramp, phi0), near), phi0
 
 
