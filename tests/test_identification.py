@@ -705,7 +705,6 @@ def test_a_fault_still_building_up_over_the_window_is_fitted_whole():
     assert max(top["rms_sigma"].values()) < 1.5
 
 
-
 def test_a_leak_opened_over_half_a_second_is_not_fitted_as_a_step():
     """Evaluation plant draw 6, the 3 mm lower-hose leak opened over 0.5 s (noise seed 5).
     The start compared the opening times at the scan's coarse size, where a step won; the

@@ -487,7 +487,7 @@ def _start(prob: _Problem) -> tuple[float, float, float, float]:
         if not c < c_best:
             break
         near, c_best = on, c
-    if leak:   # 6. a leak's opening times once more, at the refined size and gauge
+    if leak and fm.ramped:   # 6. a leak's opening times again, at the refined size, gauge
         ramp1 = ramp
         for rp in START_LEAK_RAMPS:   # not back to a step: its fit cannot leave it
             if rp != ramp and rp < rmax:
